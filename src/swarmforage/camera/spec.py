@@ -1,0 +1,108 @@
+"""What a camera is (its parameters) and what it reports (blobs), shared by both cameras."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from ..schema import option
+
+#: Colour codes of a blob, as the appendix's ``colorDetect`` (lines 36-42) reads the pixel at
+#: the blob's centroid: the largest of R, G, B. NONE: no channel is strictly largest (black).
+COLOUR_NONE, COLOUR_RED, COLOUR_GREEN, COLOUR_BLUE = 0, 1, 2, 3
+
+
+@dataclass(frozen=True)
+class CameraSpec:
+    """The e-puck camera as a V-REP perspective vision sensor (decoded scene values)."""
+
+    model: str = option("fast", choices=("fast", "reference"),
+                        help="fast: analytic projection (experiments); reference: renders "
+                             "the image and runs blob detection (slow, exact)")
+    resolution: int = option(128, low=8, high=1024, unit="px",
+                             help="image width and height", source="scene: 128 x 128")
+    view_angle_deg: float = option(45.0, low=1.0, high=170.0, unit="deg",
+                                   help="perspective view angle", source="scene")
+    height: float = option(0.028, low=0.003, high=1.0, unit="m",
+                           help="camera height above the floor", source="scene")
+    forward_offset: float = option(0.034, low=0.0, high=0.2, unit="m",
+                                   help="camera position ahead of the body centre",
+                                   source="scene: on the front rim")
+    tilt_deg: float = option(0.0, low=-60.0, high=60.0, unit="deg",
+                             help="downward tilt of the optical axis", source="scene: none")
+    near: float = option(0.01, low=0.0, low_open=True, high=10.0, unit="m",
+                         help="near clipping distance", source="scene")
+    far: float = option(5.0, low=0.01, high=100.0, unit="m",
+                        help="far clipping distance", source="scene")
+    robot_appearance: str = option(
+        "red", choices=("red", "green", "invisible"),
+        help="how other e-pucks pass the camera's colour filter: red (LEDs and wheel pattern, "
+             "the decoded default), green (tyres read green) or invisible",
+        source="reference notes: our inference from the decoded colours")
+    max_blobs: int = option(16, low=1, high=256,
+                            help="blobs kept per robot and step, largest first")
+
+
+@dataclass
+class BlobObservation:
+    """Blobs seen by every robot's camera at one step, largest first, padded to ``max_blobs``.
+
+    All arrays are ``(B, N, K)`` (trials, robots, blob slots) unless noted. Coordinates follow
+    V-REP's blob filter: image-normalised [0, 1], x to the right, y upwards (origin at the
+    bottom-left of the image, so the robot's own reference point is p0 = (0.5, 0)).
+
+    - ``valid``: bool, slot holds a blob
+    - ``size``: blob area as a fraction of the image
+    - ``orientation``: [rad], 0 for floor disks, non-zero for other robots
+    - ``x``, ``y``: centroid; ``width``, ``height``: bounding box, fractions of the image
+    - ``colour``: int8 COLOUR_* of the pixel at the centroid
+    - ``source``: int32, what made the blob: disk index ``d >= 0`` or robot ``-(j + 1)``
+    - ``count``: ``(B, N)`` number of blobs detected (may exceed K)
+    """
+
+    valid: np.ndarray
+    size: np.ndarray
+    orientation: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    width: np.ndarray
+    height: np.ndarray
+    colour: np.ndarray
+    source: np.ndarray
+    count: np.ndarray
+
+    @classmethod
+    def empty(cls, batch: int, robots: int, slots: int) -> "BlobObservation":
+        shape = (batch, robots, slots)
+        zeros = lambda: np.zeros(shape, dtype=np.float64)  # noqa: E731
+        return cls(valid=np.zeros(shape, dtype=bool), size=zeros(), orientation=zeros(),
+                   x=zeros(), y=zeros(), width=zeros(), height=zeros(),
+                   colour=np.zeros(shape, dtype=np.int8),
+                   source=np.full(shape, np.iinfo(np.int32).min, dtype=np.int32),
+                   count=np.zeros((batch, robots), dtype=np.int32))
+
+
+@dataclass(frozen=True)
+class CameraScene:
+    """Everything a camera needs to know about the world at one step.
+
+    - ``poses``: ``(B, N, 3)`` x [m], y [m], heading [rad] (0 = +x, counter-clockwise)
+    - ``disks_xy``: ``(B, D, 2)`` disk centres [m]; ``collected``: ``(B, D)`` bool (red if true)
+    - ``disk_radius``, ``disk_height`` [m]: flat disks of that radius lying that high
+    - ``robot_radius`` [m]: e-puck body radius (bodies occlude what is behind them)
+    """
+
+    poses: np.ndarray
+    disks_xy: np.ndarray
+    collected: np.ndarray
+    disk_radius: float
+    disk_height: float
+    robot_radius: float
+
+
+class Camera(Protocol):
+    """Both cameras: one call sees for every robot of every trial of the batch."""
+
+    def observe(self, scene: CameraScene) -> BlobObservation: ...

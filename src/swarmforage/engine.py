@@ -1,0 +1,163 @@
+"""The batched step loop: sense -> decide -> act -> record, for every trial of a batch at once.
+
+One :class:`Simulation` runs ``B`` trials of one scenario round. Its stepping API has the
+shape Gymnasium users know (``reset(seeds=...)`` then ``step()``), and :meth:`Simulation.run`
+plays a whole trial duration and returns a :class:`~swarmforage.results.BatchResult`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from . import epuck
+from .camera import make_camera
+from .camera.spec import CameraScene
+from .controllers import ControllerContext, Observation, build_controller
+from .physics import collect_disks, integrate, motor_response, resolve_contacts
+from .proximity import read_proximity
+from .recording import Recorder, RecordSpec
+from .results import BatchResult
+from .rng import TrialRandom, trial_seeds
+from .scenario import Scenario
+from .world import WorldState, initial_state
+
+#: Tag that separates the controller's random streams from the world's.
+_CONTROLLER_STREAMS = 0xC0_17_00
+
+
+class Simulation:
+    """A batch of trials of one round of ``scenario``, advanced together.
+
+    >>> from swarmforage import load_scenario
+    >>> sim = Simulation(load_scenario("paper-1robot"), round_number=1, seeds=[1, 2])
+    >>> sim.run(duration=1.0).counts.shape
+    (2, 21)
+    """
+
+    def __init__(self, scenario: Scenario, round_number: int = 1,
+                 seeds: Sequence[int] | np.ndarray | None = None, *,
+                 record: RecordSpec | None = None, trial_ids: Sequence[int] | None = None,
+                 controller_factory: Callable | None = None) -> None:
+        self.scenario = scenario
+        self.round_number = round_number
+        if seeds is None:
+            seeds = trial_seeds(scenario.run.seed, scenario.name, round_number,
+                                scenario.run.trials)
+        self.seeds = np.asarray(seeds, dtype=np.int64).reshape(-1)
+        self.trial_ids = (np.arange(self.seeds.size) if trial_ids is None
+                          else np.asarray(trial_ids))
+        self.record_spec = record
+        self.dt = scenario.physics.dt
+        self.camera = make_camera(scenario.camera)
+        self._controller_factory = controller_factory
+        self.reset()
+
+    # -- Gym-like stepping ---------------------------------------------------------------
+    def reset(self, seeds: Sequence[int] | None = None) -> None:
+        """Back to t = 0 (optionally with new seeds): initial poses, no disk collected."""
+        if seeds is not None:
+            self.seeds = np.asarray(seeds, dtype=np.int64).reshape(-1)
+            self.trial_ids = np.arange(self.seeds.size)
+        batch = self.seeds.size
+        self.state: WorldState = initial_state(self.scenario, self.round_number, batch)
+        self.rng = TrialRandom(self.seeds.astype(np.uint64))
+        n = self.state.poses.shape[1]
+        context = ControllerContext(batch=batch, robots=n, dt=self.dt,
+                                    rng=TrialRandom(self.seeds.astype(np.uint64)
+                                                    ^ np.uint64(_CONTROLLER_STREAMS)))
+        self.controller = (self._controller_factory(context) if self._controller_factory
+                           else build_controller(self.scenario.controller, context))
+        self._counts = [self.state.collected_count.astype(np.int16)]
+        self.recorder = (Recorder(self.record_spec, batch) if self.record_spec is not None
+                         else None)
+
+    @property
+    def time(self) -> float:
+        return self.state.step * self.dt
+
+    def sense(self) -> Observation:
+        """Every robot's proximity readings and camera blobs in the current state."""
+        sc, s = self.scenario, self.state
+        proximity = read_proximity(s.poses, sc.proximity, sc.arena.half, sc.robots.radius,
+                                   self.rng, s.step)
+        blobs = self.camera.observe(CameraScene(
+            poses=s.poses, disks_xy=s.disks_xy, collected=s.collected,
+            disk_radius=sc.disks.radius, disk_height=sc.disks.height,
+            robot_radius=sc.robots.radius))
+        return Observation(time=self.time, step=s.step, proximity=proximity,
+                           no_detection=sc.proximity.no_detection, blobs=blobs,
+                           wheels=s.wheels)
+
+    def act(self, command: np.ndarray) -> np.ndarray:
+        """Drive the wheels for one step; returns ``(B, D)`` the robot collecting each disk
+        this step (-1 for none). Commands are clamped to the e-puck's +-6.24 rad/s."""
+        sc, s = self.scenario, self.state
+        command = np.clip(command, -epuck.MAX_WHEEL_SPEED, epuck.MAX_WHEEL_SPEED)
+        h = self.dt / sc.physics.substeps
+        for _ in range(sc.physics.substeps):
+            s.wheels = motor_response(s.wheels, command, h, sc.physics)
+            moved = integrate(s.poses, s.wheels, h)
+            moved[..., :2] = resolve_contacts(s.poses[..., :2], moved[..., :2],
+                                              sc.robots.radius, sc.arena.half)
+            s.poses = moved
+        newly = collect_disks(s.poses, s.disks_xy, s.collected_by, sc.disks.collect_radius)
+        hit = newly >= 0
+        s.collected_by = np.where(hit, newly, s.collected_by).astype(np.int32)
+        s.collected_step = np.where(hit, s.step, s.collected_step).astype(np.int32)
+        return newly
+
+    def step(self) -> Observation:
+        """One control step for the whole batch: sense -> decide -> act -> record.
+        Returns the observation the controller decided on."""
+        obs = self.sense()
+        action = self.controller.act(obs)
+        if self.recorder is not None:
+            self.recorder.add(self.time, self.state.step, self.state.poses, self.state.wheels,
+                              action.state, obs.proximity, obs.blobs)
+        self.state.controller_state = action.state
+        self.act(action.wheels)
+        self.state.step += 1
+        self._counts.append(self.state.collected_count.astype(np.int16))
+        return obs
+
+    # -- whole trials ----------------------------------------------------------------------
+    def run(self, duration: float | None = None,
+            progress: Callable[[int], None] | None = None) -> BatchResult:
+        """Step until ``duration`` [s] (default: the scenario's) and return the results.
+        ``progress`` is called with the number of steps just done (for progress bars)."""
+        duration = self.scenario.run.duration if duration is None else duration
+        steps = int(round(duration / self.dt))
+        for _ in range(steps - self.state.step):
+            self.step()
+            if progress is not None:
+                progress(1)
+        return self.result()
+
+    def result(self) -> BatchResult:
+        """The results so far."""
+        s = self.state
+        recording = None
+        if self.recorder is not None:
+            recording = self.recorder.finish(
+                self.seeds, s.disks_xy, s.collected_step,
+                meta={"scenario": self.scenario.name, "round": self.round_number,
+                      "dt": self.dt, "state_names": list(self.controller.state_names),
+                      "arena_side": self.scenario.arena.side,
+                      "robot_radius": self.scenario.robots.radius,
+                      "disk_radius": self.scenario.disks.radius})
+        return BatchResult(
+            scenario=self.scenario.name, round_number=self.round_number, seeds=self.seeds,
+            trial_ids=self.trial_ids, dt=self.dt, counts=np.stack(self._counts, axis=1),
+            disks_xy=s.disks_xy.copy(), collected_by=s.collected_by.copy(),
+            collected_step=s.collected_step.copy(), final_poses=s.poses.copy(),
+            final_state=s.controller_state.copy(),
+            state_names=tuple(self.controller.state_names), recording=recording)
+
+
+def simulate(scenario: Scenario, round_number: int = 1,
+             seeds: Sequence[int] | None = None, *, duration: float | None = None,
+             record: RecordSpec | None = None) -> BatchResult:
+    """Run a batch of trials of one round to the end: the one-call Python API."""
+    return Simulation(scenario, round_number, seeds, record=record).run(duration)

@@ -1,0 +1,113 @@
+"""Act: wheel motors, unicycle integration, contacts with walls and robots, disk collection.
+
+Robots are discs of one radius in a square arena. Disks on the floor never collide with
+anything; they are collected when a robot centre comes within the collection radius.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import epuck
+from .scenario import PhysicsSpec
+
+#: Largest overlap [m] tolerated after contact resolution (then moves are undone).
+OVERLAP_TOLERANCE = 1e-9
+_PUSH_ITERATIONS = 8
+
+
+def motor_response(actual: np.ndarray, command: np.ndarray, dt: float,
+                   spec: PhysicsSpec) -> np.ndarray:
+    """Wheel speeds ``(B, N, 2)`` [rad/s] after ``dt`` under the chosen motor model.
+
+    instant: the command at once (V-REP velocity-mode joints with ample torque; default).
+    lag: first-order lag with ``motor_time_constant`` (exact discretisation).
+    limited: the change bounded by ``max_wheel_acceleration * dt``.
+    """
+    if spec.motor == "instant":
+        return command.copy()
+    if spec.motor == "lag":
+        return command + (actual - command) * np.exp(-dt / spec.motor_time_constant)
+    step = spec.max_wheel_acceleration * dt
+    return actual + np.clip(command - actual, -step, step)
+
+
+def integrate(poses: np.ndarray, wheels: np.ndarray, dt: float) -> np.ndarray:
+    """Poses ``(B, N, 3)`` after driving ``wheels`` [rad/s] for ``dt`` [s] (exact arcs)."""
+    v, w = epuck.body_velocity(wheels)
+    theta = poses[..., 2]
+    turn = w * dt
+    straight = np.abs(turn) < 1e-9
+    safe_w = np.where(straight, 1.0, w)
+    dx = np.where(straight, v * dt * np.cos(theta + turn / 2),
+                  v / safe_w * (np.sin(theta + turn) - np.sin(theta)))
+    dy = np.where(straight, v * dt * np.sin(theta + turn / 2),
+                  -v / safe_w * (np.cos(theta + turn) - np.cos(theta)))
+    out = np.empty_like(poses)
+    out[..., 0] = poses[..., 0] + dx
+    out[..., 1] = poses[..., 1] + dy
+    out[..., 2] = (theta + turn + np.pi) % (2 * np.pi) - np.pi
+    return out
+
+
+def _clamp_to_arena(xy: np.ndarray, radius: float, half: float) -> np.ndarray:
+    return np.clip(xy, -half + radius, half - radius)
+
+
+def _overlaps(xy: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pairwise centre offsets ``(B, N, N, 2)``, distances and overlap depths ``(B, N, N)``."""
+    delta = xy[:, :, None, :] - xy[:, None, :, :]
+    dist = np.hypot(delta[..., 0], delta[..., 1])
+    depth = 2 * radius - dist
+    n = xy.shape[1]
+    depth[:, np.arange(n), np.arange(n)] = -np.inf
+    return delta, dist, depth
+
+
+def resolve_contacts(previous_xy: np.ndarray, xy: np.ndarray, radius: float,
+                     half: float) -> np.ndarray:
+    """Positions ``(B, N, 2)`` with no robot overlapping another or crossing a wall.
+
+    Overlapping pairs are pushed apart along their centre line, each by half the overlap,
+    for a few Jacobi iterations; robots still overlapping after that get their move undone
+    (their previous positions, non-overlapping by induction, are restored), which always
+    terminates with a valid state.
+    """
+    xy = _clamp_to_arena(xy, radius, half)
+    if xy.shape[1] < 2:
+        return xy
+    n = xy.shape[1]
+    order = np.sign(np.arange(n)[:, None] - np.arange(n)[None, :]).astype(float)
+    fallback = np.stack([order, np.zeros_like(order)], axis=-1)
+    for _ in range(_PUSH_ITERATIONS):
+        delta, dist, depth = _overlaps(xy, radius)
+        touching = depth > 0
+        if not touching.any():
+            return xy
+        # Coincident centres get a fixed direction: +x for the higher index.
+        unit = np.where(dist[..., None] > 1e-12,
+                        delta / np.maximum(dist, 1e-12)[..., None], fallback)
+        push = np.where(touching[..., None], unit * (0.5 * depth)[..., None], 0.0).sum(axis=2)
+        xy = _clamp_to_arena(xy + push, radius, half)
+    stuck = np.zeros(xy.shape[:2], dtype=bool)
+    while True:
+        _, _, depth = _overlaps(xy, radius)
+        bad = (depth > OVERLAP_TOLERANCE).any(axis=2) & ~stuck
+        if not bad.any():
+            return xy
+        stuck |= bad
+        xy = np.where(stuck[..., None], previous_xy, xy)
+
+
+def collect_disks(poses: np.ndarray, disks_xy: np.ndarray, collected_by: np.ndarray,
+                  collect_radius: float) -> np.ndarray:
+    """Which robot newly collects each disk: ``(B, D)`` int, -1 for none.
+
+    A disk not yet collected is collected by the nearest robot whose centre is within
+    ``collect_radius`` of the disk centre (assignment; the scene's disk scripts).
+    """
+    d = poses[:, :, None, :2] - disks_xy[:, None, :, :]
+    dist2 = d[..., 0] ** 2 + d[..., 1] ** 2  # (B, N, D)
+    nearest = dist2.argmin(axis=1)
+    close = np.take_along_axis(dist2, nearest[:, None, :], axis=1)[:, 0] < collect_radius ** 2
+    return np.where(close & (collected_by < 0), nearest, -1)

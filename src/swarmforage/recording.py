@@ -1,0 +1,118 @@
+"""Record: what happened in selected trials, step by step, for replays, videos and analysis.
+
+The collected-count series of every trial is always kept by the engine (it is tiny); a
+:class:`Recorder` additionally keeps poses, wheel speeds, controller states, proximity
+readings and camera blobs of the trials it is asked for, every ``every`` steps.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .camera.spec import BlobObservation
+
+#: Blob fields kept in a recording (float32 is ample for drawing them).
+BLOB_FIELDS = ("valid", "size", "orientation", "x", "y", "width", "height", "colour", "source")
+
+
+@dataclass(frozen=True)
+class RecordSpec:
+    """Which trials of a batch to record (indices into the batch; None = all) and how often."""
+
+    trials: tuple[int, ...] | None = None
+    every: int = 1
+
+
+@dataclass
+class Recording:
+    """A recorded trial set. Arrays are ``(R, T, ...)``: recorded trials, recorded steps.
+
+    ``times`` ``(T,)`` [s] are the times of the recorded states (the state *before* the step
+    at that time was taken, with the sensing and the decision made from it).
+    """
+
+    seeds: np.ndarray
+    times: np.ndarray
+    poses: np.ndarray
+    wheels: np.ndarray
+    state: np.ndarray
+    proximity: np.ndarray
+    blobs: dict[str, np.ndarray]
+    disks_xy: np.ndarray
+    collected_step: np.ndarray
+    meta: dict = field(default_factory=dict)
+
+    def collected_at(self, k: int) -> np.ndarray:
+        """``(R, D)`` bool: which disks were already collected at recorded step ``k``."""
+        step = round(self.times[k] / self.meta["dt"])
+        return (self.collected_step >= 0) & (self.collected_step <= step)
+
+    def save(self, path: str | Path) -> Path:
+        """Write a compressed ``.npz`` atomically (a temporary file renamed into place)."""
+        path = Path(path)
+        arrays = {"seeds": self.seeds, "times": self.times, "poses": self.poses,
+                  "wheels": self.wheels, "state": self.state, "proximity": self.proximity,
+                  "disks_xy": self.disks_xy, "collected_step": self.collected_step,
+                  "meta": np.array(json.dumps(self.meta))}
+        arrays.update({f"blob_{k}": v for k, v in self.blobs.items()})
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".npz")
+        os.close(fd)
+        try:
+            np.savez_compressed(tmp, **arrays)
+            os.replace(tmp, path)
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> "Recording":
+        with np.load(path) as data:
+            blobs = {k[5:]: data[k] for k in data.files if k.startswith("blob_")}
+            return cls(seeds=data["seeds"], times=data["times"], poses=data["poses"],
+                       wheels=data["wheels"], state=data["state"],
+                       proximity=data["proximity"], blobs=blobs, disks_xy=data["disks_xy"],
+                       collected_step=data["collected_step"],
+                       meta=json.loads(str(data["meta"])))
+
+
+class Recorder:
+    """Collects per-step arrays of the chosen trials while a batch runs."""
+
+    def __init__(self, spec: RecordSpec, batch: int) -> None:
+        self.every = spec.every
+        self.index = np.arange(batch) if spec.trials is None else np.asarray(spec.trials)
+        self._frames: dict[str, list[np.ndarray]] = {}
+        self._times: list[float] = []
+
+    def add(self, time: float, step: int, poses: np.ndarray, wheels: np.ndarray,
+            state: np.ndarray, proximity: np.ndarray, blobs: BlobObservation) -> None:
+        if step % self.every:
+            return
+        i = self.index
+        self._times.append(time)
+        frame = {"poses": poses[i], "wheels": wheels[i].astype(np.float32),
+                 "state": state[i], "proximity": proximity[i].astype(np.float32)}
+        for name in BLOB_FIELDS:
+            value = getattr(blobs, name)[i]
+            frame[f"blob_{name}"] = value if value.dtype != np.float64 else value.astype(
+                np.float32)
+        for name, value in frame.items():
+            self._frames.setdefault(name, []).append(value)
+
+    def finish(self, seeds: np.ndarray, disks_xy: np.ndarray, collected_step: np.ndarray,
+               meta: dict) -> Recording:
+        """The recording, arrays stacked as ``(R, T, ...)``."""
+        stack = {k: np.stack(v, axis=1) for k, v in self._frames.items()}
+        i = self.index
+        return Recording(seeds=np.asarray(seeds)[i], times=np.asarray(self._times),
+                         poses=stack["poses"], wheels=stack["wheels"], state=stack["state"],
+                         proximity=stack["proximity"],
+                         blobs={k[5:]: v for k, v in stack.items() if k.startswith("blob_")},
+                         disks_xy=disks_xy[i], collected_step=collected_step[i], meta=meta)

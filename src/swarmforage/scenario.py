@@ -1,0 +1,298 @@
+"""The scenario: one declarative description of an experiment (arena, disks, robots, sensors,
+camera, physics, controller, durations, trials, seeds), loaded from TOML or built in Python.
+
+Field defaults are the paper's values; each field says where its default comes from.
+Cross-field checks (robots inside the arena and not overlapping, disks inside the arena) live
+in each section's ``check``, so every scenario, however it was made, is validated the same way.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import epuck
+from .camera.spec import CameraSpec
+from .errors import ConfigError
+from .schema import from_mapping, option, to_mapping
+
+Pose = tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class ArenaSpec:
+    """A square floor enclosed by walls, centred at the origin."""
+
+    side: float = option(2.95, low=0.2, high=1000.0, low_open=True, unit="m",
+                         help="side of the free floor inside the walls",
+                         source="scene: 3 m wall centre lines, 0.05 m thick walls")
+    wall_thickness: float = option(0.05, low=0.0, high=1.0, unit="m",
+                                   help="wall thickness (drawing only)", source="scene")
+
+    @property
+    def half(self) -> float:
+        return self.side / 2.0
+
+
+@dataclass(frozen=True)
+class DisksSpec:
+    """The resources on the floor: an explicit list of centres, or a seeded random layout."""
+
+    positions: tuple[tuple[float, float], ...] | None = option(
+        None, unit="m", help="disk centres [[x, y], ...]; omit for a random layout",
+        source="scene: the 40 decoded disk centres")
+    count: int | None = option(None, low=0, high=1_000_000,
+                               help="number of disks of a random layout (default 40)",
+                               source="assignment: 40")
+    seed: int = option(0, low=0, help="seed of the random layout (same in every trial)")
+    radius: float = option(0.05, low=0.0, low_open=True, high=1.0, unit="m",
+                           help="disk radius", source="scene: 0.10 m diameter")
+    collect_radius: float = option(0.05, low=0.0, low_open=True, high=1.0, unit="m",
+                                   help="a disk is collected when a robot centre comes this "
+                                        "close to its centre", source="assignment: 5 cm")
+    height: float = option(0.002, low=0.0, high=0.02, unit="m",
+                           help="height of the flat disk above the floor", source="scene")
+
+    def check(self, key: str) -> None:
+        if self.positions is not None and self.count not in (None, len(self.positions)):
+            raise ConfigError(f"{key}.count", f"is {self.count} but {len(self.positions)} "
+                              "positions are given", allowed="omit count, or match positions")
+
+    @property
+    def n(self) -> int:
+        """Number of disks."""
+        if self.positions is not None:
+            return len(self.positions)
+        return 40 if self.count is None else self.count
+
+
+@dataclass(frozen=True)
+class RobotsSpec:
+    """The swarm: how many e-pucks and where each round starts them."""
+
+    count: int = option(1, low=1, high=1_000_000, help="number of robots")
+    rounds: tuple[tuple[Pose, ...], ...] | None = option(
+        None, unit="m, m, deg",
+        help="initial poses per round: [[[x, y, heading_deg], ...], ...]; omit for a seeded "
+             "random non-overlapping layout", source="paper Fig. 3b/3d (sketch precision)")
+    random_rounds: int = option(4, low=1, high=10_000,
+                                help="number of rounds of a random layout")
+    seed: int = option(0, low=0, help="seed of the random layout")
+    radius: float = option(epuck.BODY_RADIUS, low=0.0, low_open=True, high=1.0, unit="m",
+                           help="body radius", source="scene: about 7.4 cm across")
+
+    def check(self, key: str) -> None:
+        if self.rounds is None:
+            return
+        if not self.rounds:
+            raise ConfigError(f"{key}.rounds", "needs at least one round")
+        for r, poses in enumerate(self.rounds):
+            if len(poses) != self.count:
+                raise ConfigError(f"{key}.rounds[{r}]", f"has {len(poses)} poses but "
+                                  f"robots.count is {self.count}", allowed=f"{self.count} poses")
+
+    @property
+    def n_rounds(self) -> int:
+        return len(self.rounds) if self.rounds is not None else self.random_rounds
+
+
+@dataclass(frozen=True)
+class ProximitySpec:
+    """The eight IR proximity sensors as V-REP cones (decoded scene)."""
+
+    layout: str = option("vrep", choices=("vrep", "epuck"),
+                         help="vrep: +-15, +-45, +-90, +-145 deg (the paper's V-REP model); "
+                              "epuck: +-17, +-49, +-90, +-150 deg (the real robot)",
+                         source="scene; e-puck datasheet")
+    range: float = option(0.04, low=0.0, low_open=True, high=1.0, unit="m",
+                          help="detection range of each cone", source="scene")
+    opening_deg: float = option(30.0, low=0.0, low_open=True, high=179.0, unit="deg",
+                                help="cone opening angle", source="scene")
+    ring_radius: float = option(0.035, low=0.0, high=1.0, unit="m",
+                                help="distance of the sensors from the body centre",
+                                source="scene")
+    no_detection: float = option(0.05, low=0.0, low_open=True, high=1.0, unit="m",
+                                 help="reading when nothing is detected",
+                                 source="appendix line 116")
+    noise_std: float = option(0.0, low=0.0, high=1.0, unit="m",
+                              help="std of Gaussian noise added to a detection (0 = off)")
+
+    def check(self, key: str) -> None:
+        if self.no_detection < self.range:
+            raise ConfigError(f"{key}.no_detection", "must not be below the range, or a "
+                              "detection could read as 'nothing'",
+                              allowed=f"value >= range ({self.range})")
+
+
+@dataclass(frozen=True)
+class PhysicsSpec:
+    """Time step, integration and the wheel motor model."""
+
+    dt: float = option(0.05, low=0.0, low_open=True, high=1.0, unit="s",
+                       help="control and simulation step", source="V-REP default step; "
+                       "the author's logs are on a 50 ms grid")
+    substeps: int = option(1, low=1, high=100, help="physics sub-steps per control step")
+    motor: str = option("instant", choices=("instant", "lag", "limited"),
+                        help="instant: wheels follow the command at once; lag: first-order "
+                             "lag; limited: bounded wheel acceleration",
+                        source="our choice: V-REP joints in velocity mode with ample torque")
+    motor_time_constant: float = option(0.05, low=0.0, low_open=True, high=10.0, unit="s",
+                                        help="time constant of the 'lag' motor")
+    max_wheel_acceleration: float = option(200.0, low=0.0, low_open=True, high=1e6,
+                                           unit="rad/s^2",
+                                           help="acceleration bound of the 'limited' motor")
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """Which registered controller drives the robots, and its options."""
+
+    name: str = option("marconi2019", help="a registered controller (swarmforage controllers)")
+    options: dict = option({}, help="the controller's own options (see its help)")
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """How long, how many trials, which rounds, and the master seed."""
+
+    duration: float = option(120.0, low=0.0, low_open=True, high=1e7, unit="s",
+                             help="simulated time of a trial", source="paper: 60 s + 60 s")
+    foraging_time: float = option(60.0, low=0.0, high=1e7, unit="s",
+                                  help="time at which the foraging total is read",
+                                  source="paper: foraging 0-60 s")
+    trials: int = option(10, low=1, high=10_000_000, help="trials per round",
+                         source="paper: 10")
+    rounds: tuple[int, ...] | None = option(None, low=1,
+                                            help="rounds to run (1-based); omit for all")
+    seed: int = option(2019, low=0, help="master seed from which every trial seed derives")
+
+
+@dataclass(frozen=True)
+class MetricsSpec:
+    """How results are measured (outside the controller, like ARGoS loop functions)."""
+
+    aggregation_gap: float = option(0.05, low=0.0, high=10.0, unit="m",
+                                    help="two robots are neighbours when their body gap is "
+                                         "at most this", source="proximity no-detection 5 cm")
+    min_group: int = option(2, low=2, high=1_000_000,
+                            help="smallest group that counts as aggregated",
+                            source="author's analysis script")
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A complete experiment description. Build with :func:`load_scenario` or directly."""
+
+    name: str = option("custom", help="short name of the scenario")
+    description: str = option("", help="what the scenario is for")
+    arena: ArenaSpec = option(ArenaSpec(), help="the arena")
+    disks: DisksSpec = option(DisksSpec(), help="the disks")
+    robots: RobotsSpec = option(RobotsSpec(), help="the robots")
+    proximity: ProximitySpec = option(ProximitySpec(), help="proximity sensors")
+    camera: CameraSpec = option(CameraSpec(), help="camera")
+    physics: PhysicsSpec = option(PhysicsSpec(), help="physics")
+    controller: ControllerSpec = option(ControllerSpec(), help="controller")
+    run: RunSpec = option(RunSpec(), help="run")
+    metrics: MetricsSpec = option(MetricsSpec(), help="metrics")
+
+    def check(self, key: str = "") -> None:
+        """Cross-section checks: everything fits in the arena at the start."""
+        half = self.arena.half
+        disks = self.disk_positions()
+        outside = np.abs(disks) > half
+        if outside.any():
+            i = int(np.nonzero(outside.any(axis=1))[0][0])
+            raise ConfigError(f"disks.positions[{i}]", f"{disks[i].tolist()} is outside the "
+                              "arena", allowed=f"|x|, |y| <= {half:g} (arena.side / 2)")
+        if self.robots.rounds is not None:
+            for r in range(self.robots.n_rounds):
+                _check_poses(self.initial_poses(r), self.robots.radius, half, r)
+        else:
+            area_fraction = self.robots.count * math.pi * self.robots.radius ** 2 / self.arena.side ** 2
+            if area_fraction > 0.4:
+                raise ConfigError("robots.count", f"{self.robots.count} robots do not fit a "
+                                  "random layout in this arena", allowed="robot bodies covering "
+                                  "at most 40 % of the floor")
+        if self.run.rounds is not None:
+            for r in self.run.rounds:
+                if r > self.robots.n_rounds:
+                    raise ConfigError("run.rounds", f"round {r} does not exist",
+                                      allowed=f"1..{self.robots.n_rounds}")
+        from .controllers import controller_options  # late import: registry needs scenario
+        controller_options(self.controller)
+
+    # -- derived data -------------------------------------------------------------------
+    def disk_positions(self) -> np.ndarray:
+        """``(D, 2)`` disk centres [m]; a random layout is drawn from ``disks.seed``."""
+        if self.disks.positions is not None:
+            return np.asarray(self.disks.positions, dtype=np.float64).reshape(-1, 2)
+        from .layout import random_disks
+        return random_disks(self.disks.n, self.disks.radius, self.arena.half,
+                            self.disks.seed)
+
+    def initial_poses(self, round_index: int) -> np.ndarray:
+        """``(N, 3)`` initial poses of round ``round_index`` (0-based): x, y [m], heading [rad]."""
+        if self.robots.rounds is not None:
+            poses = np.asarray(self.robots.rounds[round_index], dtype=np.float64).reshape(-1, 3)
+            return np.column_stack([poses[:, :2], np.deg2rad(poses[:, 2])])
+        from .layout import random_poses
+        return random_poses(self.robots.count, self.robots.radius, self.arena.half,
+                            self.robots.seed, round_index)
+
+    @property
+    def round_numbers(self) -> tuple[int, ...]:
+        """The 1-based rounds this scenario runs."""
+        return self.run.rounds or tuple(range(1, self.robots.n_rounds + 1))
+
+    def replace(self, **sections: Any) -> "Scenario":
+        """A copy with some sections replaced, validated again."""
+        new = dataclasses.replace(self, **sections)
+        new.check()
+        return new
+
+    def to_dict(self) -> dict:
+        return to_mapping(self)
+
+
+def _check_poses(poses: np.ndarray, radius: float, half: float, r: int) -> None:
+    for i, (x, y, _) in enumerate(poses):
+        if abs(x) > half - radius or abs(y) > half - radius:
+            raise ConfigError(f"robots.rounds[{r}][{i}]", f"robot at ({x:g}, {y:g}) touches "
+                              "or crosses a wall", allowed=f"|x|, |y| <= {half - radius:g}")
+    gaps = np.hypot(*(poses[:, None, :2] - poses[None, :, :2]).transpose(2, 0, 1))
+    gaps[np.diag_indices(len(poses))] = np.inf
+    if (gaps < 2 * radius).any():
+        i, j = map(int, np.argwhere(gaps < 2 * radius)[0])
+        raise ConfigError(f"robots.rounds[{r}][{j}]", f"robot {j} overlaps robot {i} at the "
+                          "start", allowed=f"centres at least {2 * radius:g} m apart")
+
+
+def scenario_from_dict(data: dict, source: str = "<python>") -> Scenario:
+    """Validate a mapping (e.g. parsed TOML) into a :class:`Scenario`."""
+    try:
+        return from_mapping(Scenario, data)
+    except ConfigError as err:
+        raise err.with_source(source) from None
+
+
+def load_scenario(spec: str | Path) -> Scenario:
+    """A scenario from a TOML file path or a built-in name (see :func:`builtin_names`)."""
+    from .builtin import builtin_path, builtin_names
+    path = Path(spec)
+    if not path.exists():
+        if str(spec) in builtin_names():
+            path = builtin_path(str(spec))
+        else:
+            raise ConfigError("scenario", f"{spec!s} is neither a file nor a built-in scenario",
+                              allowed=", ".join(builtin_names()))
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError("toml", f"not valid TOML: {err}", source=str(path)) from None
+    return scenario_from_dict(data, str(path))

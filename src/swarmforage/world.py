@@ -1,0 +1,62 @@
+"""World state: plain arrays over (trials, robots, ...) for one batch of one scenario round."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .scenario import Scenario
+
+
+@dataclass
+class WorldState:
+    """The mutable state of a batch of ``B`` trials with ``N`` robots and ``D`` disks.
+
+    - ``step``: steps taken; time = step * dt
+    - ``poses``: ``(B, N, 3)`` x [m], y [m], heading [rad] (0 = +x, counter-clockwise)
+    - ``wheels``: ``(B, N, 2)`` actual wheel speeds [rad/s] (left, right)
+    - ``disks_xy``: ``(B, D, 2)`` disk centres [m]
+    - ``collected_by``: ``(B, D)`` int32 robot that collected each disk, -1 if none yet
+    - ``collected_step``: ``(B, D)`` int32 step after which it was collected, -1 if none
+    - ``controller_state``: ``(B, N)`` int8 state of each robot's controller at the last step
+    """
+
+    step: int
+    poses: np.ndarray
+    wheels: np.ndarray
+    disks_xy: np.ndarray
+    collected_by: np.ndarray
+    collected_step: np.ndarray
+    controller_state: np.ndarray
+
+    @property
+    def collected(self) -> np.ndarray:
+        """``(B, D)`` bool: disk collected (it shows red from then on)."""
+        return self.collected_by >= 0
+
+    @property
+    def collected_count(self) -> np.ndarray:
+        """``(B,)`` number of disks collected so far."""
+        return self.collected.sum(axis=1)
+
+    def copy(self) -> "WorldState":
+        return WorldState(self.step, self.poses.copy(), self.wheels.copy(),
+                          self.disks_xy.copy(), self.collected_by.copy(),
+                          self.collected_step.copy(), self.controller_state.copy())
+
+
+def initial_state(scenario: Scenario, round_number: int, batch: int) -> WorldState:
+    """The state at t = 0 of ``batch`` trials of round ``round_number`` (1-based)."""
+    poses = scenario.initial_poses(round_number - 1)
+    disks = scenario.disk_positions()
+    n, d = len(poses), len(disks)
+    return WorldState(
+        step=0,
+        poses=np.broadcast_to(poses, (batch, n, 3)).copy(),
+        wheels=np.zeros((batch, n, 2)),
+        disks_xy=np.broadcast_to(disks, (batch, d, 2)).copy(),
+        collected_by=np.full((batch, d), -1, dtype=np.int32),
+        collected_step=np.full((batch, d), -1, dtype=np.int32),
+        controller_state=np.zeros((batch, n), dtype=np.int8),
+    )
