@@ -4,10 +4,13 @@ The Python API mirrors the CLI::
 
     from swarmforage import load_scenario, simulate
     result = simulate(load_scenario("paper-5robots"), round_number=1)
+
+Names are imported lazily so that ``import swarmforage`` stays fast.
 """
 
 from __future__ import annotations
 
+from importlib import import_module
 from importlib.metadata import PackageNotFoundError, version
 
 try:
@@ -15,11 +18,15 @@ try:
 except PackageNotFoundError:  # running from a source tree
     __version__ = "0.0.0+source"
 
-from .engine import Simulation, simulate
-from .errors import ConfigError
-from .recording import Recording, RecordSpec
-from .results import BatchResult
-from .scenario import Scenario, load_scenario, scenario_from_dict
+_EXPORTS = {
+    "Simulation": "engine", "simulate": "engine", "ConfigError": "errors",
+    "Recording": "recording", "RecordSpec": "recording", "BatchResult": "results",
+    "Scenario": "scenario", "load_scenario": "scenario", "scenario_from_dict": "scenario",
+}
+__all__ = [*_EXPORTS, "__version__"]
 
-__all__ = ["Simulation", "simulate", "ConfigError", "Recording", "RecordSpec", "BatchResult",
-           "Scenario", "load_scenario", "scenario_from_dict", "__version__"]
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        return getattr(import_module(f".{_EXPORTS[name]}", __name__), name)
+    raise AttributeError(f"module 'swarmforage' has no attribute {name!r}")

@@ -60,7 +60,7 @@ def _overlaps(xy: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray, np
     dist = np.hypot(delta[..., 0], delta[..., 1])
     depth = 2 * radius - dist
     n = xy.shape[1]
-    depth[:, np.arange(n), np.arange(n)] = -np.inf
+    depth[:, np.arange(n), np.arange(n)] = -1.0  # a robot never touches itself
     return delta, dist, depth
 
 

@@ -1,0 +1,72 @@
+"""Physics invariants: exact kinematics, contacts never leave overlaps or cross walls."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from swarmforage import epuck
+from swarmforage.physics import (OVERLAP_TOLERANCE, collect_disks, integrate, motor_response,
+                                 resolve_contacts)
+from swarmforage.scenario import PhysicsSpec
+
+R = 0.037
+
+
+def test_straight_line():
+    poses = np.array([[[0.0, 0.0, np.pi / 2]]])
+    out = integrate(poses, np.full((1, 1, 2), 2.0), 0.5)
+    assert out[0, 0].tolist() == pytest.approx([0.0, 2.0 * epuck.WHEEL_RADIUS * 0.5, np.pi / 2])
+
+
+def test_spin_in_place():
+    poses = np.zeros((1, 1, 3))
+    out = integrate(poses, np.array([[[-1.0, 1.0]]]), 0.1)
+    w = epuck.WHEEL_RADIUS * 2.0 / epuck.WHEEL_DISTANCE
+    assert out[0, 0].tolist() == pytest.approx([0.0, 0.0, w * 0.1])
+
+
+def test_arc_is_exact_circle():
+    poses = np.zeros((1, 1, 3))
+    wheels = np.array([[[1.0, 3.0]]])
+    v, w = epuck.body_velocity(wheels)
+    out = integrate(poses, wheels, np.pi / w[0, 0])  # half a turn
+    assert out[0, 0, 0] == pytest.approx(0.0, abs=1e-12)
+    assert out[0, 0, 1] == pytest.approx(2 * v[0, 0] / w[0, 0])
+
+
+def test_motor_models():
+    cmd, now = np.full((1, 1, 2), 6.0), np.zeros((1, 1, 2))
+    assert np.all(motor_response(now, cmd, 0.05, PhysicsSpec()) == 6.0)
+    lag = motor_response(now, cmd, 0.05, PhysicsSpec(motor="lag", motor_time_constant=0.05))
+    assert lag[0, 0, 0] == pytest.approx(6.0 * (1 - np.exp(-1)))
+    lim = motor_response(now, cmd, 0.05, PhysicsSpec(motor="limited",
+                                                      max_wheel_acceleration=40.0))
+    assert lim[0, 0, 0] == pytest.approx(2.0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(min_value=2, max_value=12), st.integers(min_value=0, max_value=2**32 - 1),
+       st.floats(min_value=0.3, max_value=1.0))
+def test_contacts_leave_no_overlap_and_stay_inside(n, seed, half):
+    rng = np.random.default_rng(seed)
+    # a valid previous state (spread on a grid), then random moves that may collide
+    grid = np.stack(np.meshgrid(np.arange(4), np.arange(3)), -1).reshape(-1, 2)[:n]
+    prev = ((grid - 1.5) * 0.08)[None] * np.array([1.0, 1.0])
+    new = prev + rng.normal(0.0, 0.05, size=prev.shape)
+    out = resolve_contacts(prev, new, R, max(half, 0.2))
+    d = np.hypot(*(out[0, :, None] - out[0, None, :]).transpose(2, 0, 1))
+    d[np.diag_indices(n)] = np.inf
+    assert d.min() >= 2 * R - OVERLAP_TOLERANCE
+    assert np.all(np.abs(out) <= max(half, 0.2) - R + 1e-12)
+
+
+def test_collect_nearest_robot_once():
+    poses = np.array([[[0.0, 0.0, 0.0], [0.03, 0.0, 0.0]]])
+    disks = np.array([[[0.04, 0.0], [1.0, 1.0]]])
+    got = collect_disks(poses, disks, np.full((1, 2), -1), 0.05)
+    assert got.tolist() == [[1, -1]]
+    again = collect_disks(poses, disks, np.array([[1, -1]]), 0.05)
+    assert again.tolist() == [[-1, -1]]
