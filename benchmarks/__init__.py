@@ -1,0 +1,1 @@
+"""swarmforage benchmarks: they print numbers; tests assert behaviour."""
