@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import epuck
+from .neighbours import pairs_within
 from .scenario import PhysicsSpec
 
 #: Largest overlap [m] tolerated after contact resolution (then moves are undone).
@@ -54,14 +55,16 @@ def _clamp_to_arena(xy: np.ndarray, radius: float, half: float) -> np.ndarray:
     return np.clip(xy, -half + radius, half - radius)
 
 
-def _overlaps(xy: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Pairwise centre offsets ``(B, N, N, 2)``, distances and overlap depths ``(B, N, N)``."""
-    delta = xy[:, :, None, :] - xy[:, None, :, :]
-    dist = np.hypot(delta[..., 0], delta[..., 1])
-    depth = 2 * radius - dist
-    n = xy.shape[1]
-    depth[:, np.arange(n), np.arange(n)] = -1.0  # a robot never touches itself
-    return delta, dist, depth
+def _touching(xy: np.ndarray, radius: float, tolerance: float = 0.0):
+    """Ordered pairs ``(b, i, j)`` overlapping by more than ``tolerance``, their unit
+    separation vectors ``(P, 2)`` (from j to i) and overlap depths ``(P,)``."""
+    b, i, j = pairs_within(xy, 2 * radius - tolerance)
+    delta = xy[b, i] - xy[b, j]
+    dist = np.hypot(delta[:, 0], delta[:, 1])
+    # Coincident centres get a fixed direction: +x for the higher index.
+    unit = np.where(dist[:, None] > 1e-12, delta / np.maximum(dist, 1e-12)[:, None],
+                    np.stack([np.sign(i - j).astype(float), np.zeros(i.size)], axis=-1))
+    return (b, i, j), unit, 2 * radius - dist
 
 
 def resolve_contacts(previous_xy: np.ndarray, xy: np.ndarray, radius: float,
@@ -74,25 +77,19 @@ def resolve_contacts(previous_xy: np.ndarray, xy: np.ndarray, radius: float,
     terminates with a valid state.
     """
     xy = _clamp_to_arena(xy, radius, half)
-    if xy.shape[1] < 2:
-        return xy
-    n = xy.shape[1]
-    order = np.sign(np.arange(n)[:, None] - np.arange(n)[None, :]).astype(float)
-    fallback = np.stack([order, np.zeros_like(order)], axis=-1)
     for _ in range(_PUSH_ITERATIONS):
-        delta, dist, depth = _overlaps(xy, radius)
-        touching = depth > 0
-        if not touching.any():
+        (b, i, _), unit, depth = _touching(xy, radius)
+        if not b.size:
             return xy
-        # Coincident centres get a fixed direction: +x for the higher index.
-        unit = np.where(dist[..., None] > 1e-12,
-                        delta / np.maximum(dist, 1e-12)[..., None], fallback)
-        push = np.where(touching[..., None], unit * (0.5 * depth)[..., None], 0.0).sum(axis=2)
+        push = np.zeros_like(xy)
+        np.add.at(push, (b, i), unit * (0.5 * depth)[:, None])
         xy = _clamp_to_arena(xy + push, radius, half)
     stuck = np.zeros(xy.shape[:2], dtype=bool)
     while True:
-        _, _, depth = _overlaps(xy, radius)
-        bad = (depth > OVERLAP_TOLERANCE).any(axis=2) & ~stuck
+        (b, i, _), _, _ = _touching(xy, radius, OVERLAP_TOLERANCE)
+        bad = np.zeros_like(stuck)
+        bad[b, i] = True
+        bad &= ~stuck
         if not bad.any():
             return xy
         stuck |= bad

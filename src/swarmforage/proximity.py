@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from .angles import wrap_angle
+from .neighbours import pairs_within
 from .rng import TrialRandom
 from .scenario import ProximitySpec
 
@@ -52,7 +53,8 @@ def _sector_to_circles(ox: np.ndarray, oy: np.ndarray, psi: np.ndarray, half_ope
                        cx: np.ndarray, cy: np.ndarray, radius: float) -> np.ndarray:
     """Distance from each sensor origin to the nearest point of each circle inside its sector.
 
-    ``ox, oy, psi``: ``(..., S, 1)``; ``cx, cy``: ``(..., 1, M)``. Disk and sector are both
+    ``ox, oy, psi``: ``(P, S)`` sensor origins and directions; ``cx, cy``: ``(P, 1)`` the
+    circle each row looks at. Disk and sector are both
     convex, so the nearest point is the circle's nearest point when the circle's bearing lies
     in the sector, and otherwise where a sector edge first enters the circle.
     """
@@ -77,22 +79,34 @@ def read_proximity(poses: np.ndarray, spec: ProximitySpec, arena_half: float,
     """Readings ``(B, N, 8)`` [m] of every robot's sensors.
 
     ``poses``: ``(B, N, 3)``. A reading is in [0, range] for a detection and exactly
-    ``spec.no_detection`` otherwise. With ``spec.noise_std > 0`` detections get Gaussian noise
-    from the trial's random stream, clipped to [0, range].
+    ``spec.no_detection`` otherwise. Only robots near a wall and pairs of robots near each
+    other are computed (everything else reads nothing). With ``spec.noise_std > 0``
+    detections get Gaussian noise from the trial's random stream, clipped to [0, range].
     """
     batch, robots, _ = poses.shape
     angles = sensor_angles(spec)
     half_open = np.deg2rad(spec.opening_deg) / 2.0
-    psi = poses[..., 2:3] + angles  # (B, N, S)
-    ox = poses[..., 0:1] + spec.ring_radius * np.cos(psi)
-    oy = poses[..., 1:2] + spec.ring_radius * np.sin(psi)
-    dist = _sector_to_halfplanes(ox, oy, psi, half_open, arena_half)
-    if robots > 1:
-        to_robots = _sector_to_circles(ox[..., None], oy[..., None], psi[..., None], half_open,
-                                       poses[:, None, None, :, 0], poses[:, None, None, :, 1],
-                                       robot_radius)  # (B, N, S, N)
-        own = np.eye(robots, dtype=bool)[None, :, None, :]
-        dist = np.minimum(dist, np.where(own, np.inf, to_robots).min(axis=-1))
+    wall_reach = spec.ring_radius + spec.range
+    dist = np.full((batch, robots, len(angles)), np.inf)
+
+    near_wall = np.nonzero((np.abs(poses[..., :2]) > arena_half - wall_reach).any(axis=-1))
+    if near_wall[0].size:
+        p = poses[near_wall]  # (M, 3)
+        psi = p[:, 2:3] + angles
+        ox = p[:, 0:1] + spec.ring_radius * np.cos(psi)
+        oy = p[:, 1:2] + spec.ring_radius * np.sin(psi)
+        dist[near_wall] = _sector_to_halfplanes(ox, oy, psi, half_open, arena_half)
+
+    b, i, j = pairs_within(poses[..., :2], wall_reach + robot_radius)
+    if b.size:
+        p, q = poses[b, i], poses[b, j]  # (P, 3) viewer, other
+        psi = p[:, 2:3] + angles
+        ox = p[:, 0:1] + spec.ring_radius * np.cos(psi)
+        oy = p[:, 1:2] + spec.ring_radius * np.sin(psi)
+        to_robot = _sector_to_circles(ox, oy, psi, half_open, q[:, 0:1], q[:, 1:2],
+                                      robot_radius)  # (P, S)
+        np.minimum.at(dist, (b, i), to_robot)
+
     detected = dist <= spec.range
     if spec.noise_std > 0 and rng is not None:
         noisy = dist + spec.noise_std * rng.normal(NOISE_STREAM, step, (robots, len(angles)))

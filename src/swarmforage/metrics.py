@@ -1,0 +1,72 @@
+"""Metrics of the study, computed outside the controller (like ARGoS loop functions).
+
+- foraging total: disks collected by ``run.foraging_time`` (:meth:`BatchResult.count_at`);
+- aggregation: robots that end a trial in a group of at least ``metrics.min_group``, where a
+  group is a connected set of robots whose body gaps are at most ``metrics.aggregation_gap``
+  (the author's analysis script counts "robots in a group of at least two");
+- per-round statistics: mean, sample standard deviation and two readings of the paper's
+  "68 % of the time" interval (see :class:`RoundStats`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+
+def aggregated_robots(poses: np.ndarray, radius: float, gap: float,
+                      min_group: int) -> np.ndarray:
+    """``(B,)`` number of robots in a group of at least ``min_group`` robots.
+
+    ``poses``: ``(B, N, 2+)`` x, y [m] (heading ignored); two robots are neighbours when
+    their body gap, centre distance - 2 * ``radius`` [m], is at most ``gap`` [m]. All trials
+    go through one ``connected_components`` call on a block-diagonal graph (no Python loop).
+
+    >>> p = np.array([[[0, 0], [0.08, 0], [1, 1]]], dtype=float)
+    >>> aggregated_robots(p, radius=0.037, gap=0.05, min_group=2)
+    array([2])
+    """
+    xy = np.asarray(poses, dtype=np.float64)[..., :2]
+    batch, n = xy.shape[:2]
+    centre = np.linalg.norm(xy[:, :, None, :] - xy[:, None, :, :], axis=-1)
+    near = np.triu(centre - 2.0 * radius <= gap, k=1)
+    b, i, j = np.nonzero(near)
+    graph = coo_matrix((np.ones(b.size), (b * n + i, b * n + j)), shape=(batch * n,) * 2)
+    _, labels = connected_components(graph, directed=False)
+    sizes = np.bincount(labels)[labels].reshape(batch, n)
+    return (sizes >= min_group).sum(axis=1)
+
+
+@dataclass(frozen=True)
+class RoundStats:
+    """Statistics of one metric over the trials of one round.
+
+    ``std`` is the sample standard deviation (``ddof=1``, as MATLAB's ``std``; 0 for a single
+    trial). The paper's "68 % of the time between a and b" is read two ways: ``mean ± std``
+    (``low``/``high``, exact for a normal distribution) and the empirical 16th and 84th
+    percentiles (``p16``/``p84``, numpy's linear interpolation between order statistics).
+    """
+
+    trials: int
+    mean: float
+    std: float
+    low: float
+    high: float
+    p16: float
+    p84: float
+
+    def as_dict(self) -> dict[str, float | int]:
+        return asdict(self)
+
+
+def round_stats(values: np.ndarray) -> RoundStats:
+    """:class:`RoundStats` of ``values`` ``(T,)``, one value per trial (T >= 1)."""
+    values = np.asarray(values, dtype=np.float64)
+    mean = float(values.mean())
+    std = float(values.std(ddof=1)) if values.size > 1 else 0.0
+    p16, p84 = (float(v) for v in np.percentile(values, [16.0, 84.0]))
+    return RoundStats(trials=int(values.size), mean=mean, std=std, low=mean - std,
+                      high=mean + std, p16=p16, p84=p84)
