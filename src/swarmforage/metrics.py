@@ -13,8 +13,12 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
+import pandas as pd
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
+
+from .results import BatchResult
+from .scenario import Scenario
 
 
 def aggregated_robots(poses: np.ndarray, radius: float, gap: float,
@@ -42,7 +46,7 @@ def aggregated_robots(poses: np.ndarray, radius: float, gap: float,
 
 @dataclass(frozen=True)
 class RoundStats:
-    """Statistics of one metric over the trials of one round.
+    """Statistics of one metric over the ``n`` trials of one round.
 
     ``std`` is the sample standard deviation (``ddof=1``, as MATLAB's ``std``; 0 for a single
     trial). The paper's "68 % of the time between a and b" is read two ways: ``mean ± std``
@@ -50,7 +54,7 @@ class RoundStats:
     percentiles (``p16``/``p84``, numpy's linear interpolation between order statistics).
     """
 
-    trials: int
+    n: int
     mean: float
     std: float
     low: float
@@ -62,11 +66,43 @@ class RoundStats:
         return asdict(self)
 
 
+def mean_std(values: np.ndarray, axis: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and sample standard deviation (``ddof=1``; 0 for one trial) along ``axis``."""
+    values = np.asarray(values, dtype=np.float64)
+    n = values.shape[axis]
+    std = values.std(axis=axis, ddof=1) if n > 1 else np.zeros_like(values.mean(axis=axis))
+    return values.mean(axis=axis), std
+
+
 def round_stats(values: np.ndarray) -> RoundStats:
     """:class:`RoundStats` of ``values`` ``(T,)``, one value per trial (T >= 1)."""
     values = np.asarray(values, dtype=np.float64)
-    mean = float(values.mean())
-    std = float(values.std(ddof=1)) if values.size > 1 else 0.0
+    mean, std = (float(v) for v in mean_std(values))
     p16, p84 = (float(v) for v in np.percentile(values, [16.0, 84.0]))
-    return RoundStats(trials=int(values.size), mean=mean, std=std, low=mean - std,
+    return RoundStats(n=int(values.size), mean=mean, std=std, low=mean - std,
                       high=mean + std, p16=p16, p84=p84)
+
+
+def trial_frame(result: BatchResult, scenario: Scenario) -> pd.DataFrame:
+    """One row per trial of a batch: scenario, round, trial, seed, collected (disks by
+    ``run.foraging_time``, or by the end if the trial is shorter), collected_final (by the
+    end) and aggregated (robots in groups at the end)."""
+    m = scenario.metrics
+    return pd.DataFrame({
+        "scenario": result.scenario, "round": result.round_number,
+        "trial": result.trial_ids, "seed": result.seeds,
+        "collected": result.count_at(scenario.run.foraging_time),
+        "collected_final": result.counts[:, -1],
+        "aggregated": aggregated_robots(result.final_poses, scenario.robots.radius,
+                                        m.aggregation_gap, m.min_group),
+    })
+
+
+def foraging_read_time(scenario: Scenario) -> float:
+    """The time [s] at which :func:`trial_frame`'s ``collected`` is read."""
+    return min(scenario.run.foraging_time, scenario.run.duration)
+
+
+def measures_aggregation(scenario: Scenario) -> bool:
+    """Whether the aggregation metric means anything (enough robots to form a group)."""
+    return scenario.robots.count >= scenario.metrics.min_group
