@@ -1,0 +1,307 @@
+"""The experiment runner: rounds x trials of one or more scenarios, saved as one run.
+
+A run is planned as batches: the trials of one scenario round (at most :data:`MAX_BATCH` at
+a time) run together on the core as one :class:`~swarmforage.engine.Simulation`. Batches
+are independent, so a process pool runs them in parallel, and every trial's seed derives from
+the master seed (:func:`~swarmforage.rng.trial_seeds`), so neither the pool nor the batching
+nor a resume changes any number. Each batch is saved as soon as it finishes, which is what
+makes ``resume`` lose only the batches that were running.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import platform
+import queue
+import socket
+import sys
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+from rich.console import Console
+from rich.progress import (BarColumn, Progress, TaskProgressColumn, TextColumn,
+                           TimeElapsedColumn, TimeRemainingColumn)
+
+from . import __version__
+from .errors import ConfigError
+from .metrics import trial_frame
+from .results import BatchResult
+from .rng import trial_seeds
+from .scenario import Scenario, load_scenario, scenario_from_dict
+from .storage import ResultsDir, Results, slug
+
+#: The paper's study: scenario 1 (one robot) and scenario 2 (five robots).
+PAPER_SCENARIOS = ("paper-1robot", "paper-5robots")
+#: Where :func:`reproduce` writes by default.
+PAPER_OUT = Path("results/paper")
+#: Most trials simulated together: bounds memory, and what a kill can lose per worker.
+MAX_BATCH = 64
+#: Worker progress is reported every this many steps (a queue message per step is too many).
+_REPORT_EVERY = 20
+
+ScenarioLike = Scenario | str | Path
+
+
+@dataclass(frozen=True)
+class Batch:
+    """Trials ``trials`` (indices within the round) of one round of a resolved scenario."""
+
+    scenario: Scenario
+    round_number: int
+    trials: range
+    seeds: np.ndarray
+
+    @property
+    def key(self) -> str:
+        """Unique name of the batch in a run (its file names in the results folder)."""
+        return (f"{slug(self.scenario.name)}-r{self.round_number}"
+                f"-t{self.trials.start}-{self.trials.stop - 1}")
+
+    @property
+    def work(self) -> int:
+        """Trial-steps to simulate, the unit of the progress bar."""
+        return len(self.trials) * round(self.scenario.run.duration / self.scenario.physics.dt)
+
+
+def resolve(scenario: ScenarioLike, *, trials: int | None = None,
+            rounds: Sequence[int] | None = None, seed: int | None = None,
+            duration: float | None = None) -> Scenario:
+    """The scenario with the given ``run`` settings replaced, validated like a file.
+
+    A bad value raises :class:`ConfigError` naming the option (e.g. ``--trials``) as its
+    source and the scenario key (``run.trials``) with its allowed range.
+    """
+    scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    given = {k: v for k, v in {"trials": trials, "seed": seed, "duration": duration,
+                               "rounds": None if rounds is None else list(rounds)}.items()
+             if v is not None}
+    if not given:
+        return scenario
+    data = scenario.to_dict()
+    data["run"] = {**data["run"], **given}
+    try:
+        return scenario_from_dict(data)
+    except ConfigError as err:
+        option = err.key.removeprefix("run.").split("[")[0]
+        raise err.with_source(f"--{option}" if option in given else scenario.name) from None
+
+
+def plan(scenarios: Sequence[Scenario]) -> list[Batch]:
+    """Every batch of a run of resolved scenarios, in run order (scenario, round, trials)."""
+    names = [s.name for s in scenarios]
+    if len(set(map(slug, names))) != len(names):
+        raise ConfigError("name", f"scenario names {names} must differ within one run",
+                          allowed="distinct names")
+    batches = []
+    for sc in scenarios:
+        for r in sc.round_numbers:
+            for start in range(0, sc.run.trials, MAX_BATCH):
+                trials = range(start, min(start + MAX_BATCH, sc.run.trials))
+                batches.append(Batch(sc, r, trials, trial_seeds(sc.run.seed, sc.name, r,
+                                                                trials)))
+    return batches
+
+
+def simulate_batch(batch: Batch, progress: Callable[[int], None] | None = None) -> BatchResult:
+    """Run one batch to the end of its trials on the core."""
+    from .engine import Simulation  # the engine (and camera) load only when simulating
+    sim = Simulation(batch.scenario, batch.round_number, batch.seeds,
+                     trial_ids=list(batch.trials))
+    return sim.run(progress=progress)
+
+
+def manifest(scenarios: Sequence[Scenario], batches: Sequence[Batch]) -> dict:
+    """The manifest of a run: ``plan`` (the resolved scenarios, enough to re-make the run),
+    every trial's seed, and where and when it ran."""
+    return {
+        "format": 1, "package": "swarmforage", "version": __version__, "status": "running",
+        "started": _now(), "finished": None,
+        "host": {"name": socket.gethostname(), "platform": platform.platform(),
+                 "python": platform.python_version(), "numpy": np.__version__,
+                 "cpus": os.cpu_count()},
+        "plan": {"seed": scenarios[0].run.seed, "scenarios": [s.to_dict() for s in scenarios]},
+        "trial_seeds": _trial_seeds(batches),
+    }
+
+
+def _trial_seeds(batches: Sequence[Batch]) -> dict[str, dict[str, list[int]]]:
+    out: dict[str, dict[str, list[int]]] = {}
+    for b in batches:
+        out.setdefault(b.scenario.name, {}).setdefault(str(b.round_number), []).extend(
+            int(s) for s in b.seeds)
+    return out
+
+
+def _now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+
+def run_experiment(scenarios: ScenarioLike | Sequence[ScenarioLike], out: str | Path, *,
+                   trials: int | None = None, rounds: Sequence[int] | None = None,
+                   seed: int | None = None, duration: float | None = None, workers: int = 2,
+                   resume: bool = False, overwrite: bool = False, csv: bool = False,
+                   figures: bool = True, progress: bool = False) -> Results:
+    """Run every round x trial of ``scenarios`` (objects, files or built-in names) into the
+    results folder ``out``, then write its tables, summary and figures.
+
+    ``trials``, ``rounds``, ``seed`` (the master seed of every scenario) and ``duration``
+    replace the scenarios' ``run`` settings. ``workers`` processes run batches in parallel
+    (1: in this process). ``resume`` keeps the batches a previous, identical run finished;
+    ``overwrite`` deletes a previous run first; without either, a folder holding results is
+    refused (:class:`~swarmforage.storage.ResultsDirError`). ``csv`` adds CSV copies of the
+    tables; ``figures=False`` skips drawing (``swarmforage report`` draws them later).
+    ``progress`` shows a progress bar on stderr. Everything is validated before anything
+    is written.
+    """
+    if isinstance(scenarios, (Scenario, str, Path)):
+        scenarios = [scenarios]
+    resolved = [resolve(s, trials=trials, rounds=rounds, seed=seed, duration=duration)
+                for s in scenarios]
+    if len({s.run.seed for s in resolved}) > 1:
+        raise ConfigError("run.seed", "the scenarios of one run have different master seeds",
+                          allowed="one master seed: pass seed= (--seed)")
+    if workers < 1:
+        raise ConfigError("workers", f"{workers} is out of range", allowed="1 <= value",
+                          source="--workers")
+    batches = plan(resolved)
+    folder = ResultsDir.create(out, manifest(resolved, batches), resume=resume,
+                               overwrite=overwrite)
+    todo = [b for b in batches if not folder.has_batch(b.key)]
+    _execute(todo, folder, workers, _ProgressBar(batches, todo, enabled=progress))
+    folder.combine([b.key for b in batches], csv=csv)
+    results = folder.results()
+    from .report import write_report  # report draws figures: matplotlib loads only here
+    write_report(results, figures=figures)
+    folder.mark_complete(_now())
+    results.manifest = folder.manifest
+    return results
+
+
+def reproduce(out: str | Path = PAPER_OUT, *, trials: int | None = None,
+              seed: int | None = None, duration: float | None = None,
+              **options) -> Results:
+    """The paper's study: both scenarios, 4 rounds x 10 trials (``trials`` per round),
+    into ``out``. Other keyword arguments as :func:`run_experiment`."""
+    return run_experiment(list(PAPER_SCENARIOS), out, trials=trials, seed=seed,
+                          duration=duration, **options)
+
+
+def rerun(results_dir: str | Path, out: str | Path, **options) -> Results:
+    """Re-make a saved run from its manifest into ``out`` (same scenarios, seeds, settings):
+    every number comes out identical. Keyword arguments as :func:`run_experiment`."""
+    folder = ResultsDir.open(results_dir)
+    return run_experiment(list(folder.scenarios.values()), out, **options)
+
+
+# -- execution ---------------------------------------------------------------------------
+def _execute(todo: list[Batch], folder: ResultsDir, workers: int,
+             bar: "_ProgressBar") -> None:
+    """Simulate the batches ``todo`` and save each as it finishes."""
+    def save(batch: Batch, result: BatchResult) -> None:
+        folder.write_batch(batch.key, trial_frame(result, batch.scenario),
+                           result.counts_frame())
+        bar.finished(batch)
+
+    workers = min(workers, len(todo))
+    if workers <= 1:
+        with bar:
+            for batch in todo:
+                tick = (lambda n, b=batch: bar.advance(b.key, n * len(b.trials)))
+                save(batch, simulate_batch(batch, tick))
+        return
+    ctx = _pool_context()
+    reports = ctx.Queue()
+    pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
+                               initargs=(reports,))
+    try:
+        # Submitting starts every worker; the progress bar's thread starts only after.
+        running: dict[Future, Batch] = {pool.submit(_pool_batch, b): b for b in todo}
+        with bar:
+            while running:
+                done, _ = wait(running, timeout=0.1, return_when=FIRST_COMPLETED)
+                _drain(reports, bar)
+                for future in done:
+                    save(running.pop(future), future.result())
+    finally:
+        pool.shutdown(wait=False, cancel_futures=True)
+
+
+def _pool_context() -> multiprocessing.context.BaseContext:
+    """Fork on Linux: workers start at once, and scripts need no ``__main__`` guard. Forking
+    is safe here because the pool starts its workers before any thread of ours runs.
+    Elsewhere spawn (fork is unsafe on macOS), which needs the guard in user scripts."""
+    return multiprocessing.get_context("fork" if sys.platform == "linux" else "spawn")
+
+
+_reports: "multiprocessing.Queue | None" = None  # set in each pool worker by _init_worker
+
+
+def _init_worker(reports: "multiprocessing.Queue") -> None:
+    global _reports
+    _reports = reports
+
+
+def _pool_batch(batch: Batch) -> BatchResult:
+    """:func:`simulate_batch` in a pool worker, sending progress to the parent."""
+    steps = 0
+
+    def tick(n: int) -> None:
+        nonlocal steps
+        steps += n
+        if steps >= _REPORT_EVERY:
+            _reports.put((batch.key, steps * len(batch.trials)))
+            steps = 0
+
+    return simulate_batch(batch, tick)
+
+
+def _drain(reports: "multiprocessing.Queue", bar: "_ProgressBar") -> None:
+    while True:
+        try:
+            key, work = reports.get_nowait()
+        except queue.Empty:
+            return
+        bar.advance(key, work)
+
+
+class _ProgressBar:
+    """A rich progress bar on stderr over trial-steps, exact whatever order reports come in:
+    a finished batch counts in full, late reports about it are ignored."""
+
+    def __init__(self, batches: Sequence[Batch], todo: Sequence[Batch], enabled: bool) -> None:
+        self._reported = {b.key: 0 for b in todo}  # trial-steps so far, unfinished batches
+        self._trials_done = sum(len(b.trials) for b in batches if b.key not in self._reported)
+        self._trials_total = sum(len(b.trials) for b in batches)
+        self.progress = Progress(TextColumn("simulating"), BarColumn(), TaskProgressColumn(),
+                                 TextColumn("{task.fields[trials]}"), TimeElapsedColumn(),
+                                 TimeRemainingColumn(), console=Console(stderr=True),
+                                 disable=not enabled)
+        self.task = self.progress.add_task(
+            "", total=sum(b.work for b in batches), trials=self._trials_text(),
+            completed=sum(b.work for b in batches if b.key not in self._reported))
+
+    def _trials_text(self) -> str:
+        return f"{self._trials_done}/{self._trials_total} trials"
+
+    def advance(self, key: str, work: int) -> None:
+        """``work`` more trial-steps of batch ``key`` done."""
+        if key in self._reported:
+            self._reported[key] += work
+            self.progress.advance(self.task, work)
+
+    def finished(self, batch: Batch) -> None:
+        self.progress.advance(self.task, batch.work - self._reported.pop(batch.key))
+        self._trials_done += len(batch.trials)
+        self.progress.update(self.task, trials=self._trials_text())
+
+    def __enter__(self) -> "_ProgressBar":
+        self.progress.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.progress.stop()

@@ -1,0 +1,104 @@
+"""The experiment runner: seeds, determinism across processes and batching, the manifest."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pytest
+
+from swarmforage import experiment
+from swarmforage.errors import ConfigError
+from swarmforage.experiment import plan, resolve, run_experiment
+from swarmforage.rng import trial_seeds
+from swarmforage.scenario import scenario_from_dict
+
+#: Many disks close together, so that every trial collects some and seeds show.
+DENSE = {"name": "dense", "arena": {"side": 1.2},
+         "disks": {"count": 60, "seed": 3, "radius": 0.03},
+         "robots": {"count": 3, "random_rounds": 2, "seed": 5},
+         "run": {"duration": 3.0, "trials": 3, "seed": 7}}
+
+
+def _run(out, **options):
+    options = {"workers": 1, "figures": False, **options}
+    return run_experiment(scenario_from_dict(DENSE), out, **options)
+
+
+def _same(a, b) -> None:
+    for table in ("trials", "counts"):
+        pd.testing.assert_frame_equal(getattr(a, table), getattr(b, table), check_exact=True)
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    return _run(tmp_path_factory.mktemp("reference"))
+
+
+def test_same_master_seed_gives_identical_parquet(reference, tmp_path):
+    again = _run(tmp_path)
+    for table in ("trials", "counts"):
+        pd.testing.assert_frame_equal(pd.read_parquet(reference.path / f"{table}.parquet"),
+                                      pd.read_parquet(tmp_path / f"{table}.parquet"),
+                                      check_exact=True)
+    assert reference.trials["collected"].sum() > 0  # the comparison is not of empty runs
+    _same(reference, again)
+
+
+def test_different_master_seeds_give_different_trials(reference, tmp_path):
+    other = _run(tmp_path, seed=8)
+    assert set(other.trials["seed"]).isdisjoint(reference.trials["seed"])
+    assert not reference.counts["collected"].equals(other.counts["collected"])
+
+
+def test_pool_and_batch_size_do_not_change_any_number(reference, tmp_path, monkeypatch):
+    _same(reference, _run(tmp_path / "pool", workers=2))
+    monkeypatch.setattr(experiment, "MAX_BATCH", 2)  # 3 trials -> batches of 2 and 1
+    batched = _run(tmp_path / "small-batches", workers=2)
+    assert len(list((tmp_path / "small-batches" / "batches").glob("*.trials.parquet"))) == 4
+    _same(reference, batched)
+
+
+def test_every_trial_once_with_its_recorded_seed(reference):
+    trials, seeds = reference.trials, reference.manifest["trial_seeds"]["dense"]
+    assert len(trials) == 2 * 3
+    assert not trials.duplicated(["round", "trial"]).any()
+    for r in (1, 2):
+        recorded = trials.loc[trials["round"] == r].sort_values("trial")["seed"].tolist()
+        assert recorded == seeds[str(r)] == trial_seeds(7, "dense", r, 3).tolist()
+
+
+def test_manifest_holds_the_resolved_scenario_and_the_run(reference):
+    m = reference.manifest
+    assert m["status"] == "complete" and m["finished"] >= m["started"]
+    assert m["version"] and m["host"]["name"] and m["plan"]["seed"] == 7
+    assert reference.scenarios["dense"] == scenario_from_dict(DENSE)
+    assert m["plan"]["scenarios"][0]["physics"]["dt"] == 0.05  # defaults written out too
+
+
+def test_overrides_are_validated_and_name_the_option():
+    sc = scenario_from_dict(DENSE)
+    assert resolve(sc, trials=5, rounds=[2], seed=3, duration=1.5).run.trials == 5
+    with pytest.raises(ConfigError) as err:
+        resolve(sc, trials=0)
+    assert (err.value.source, err.value.key) == ("--trials", "run.trials")
+    with pytest.raises(ConfigError) as err:
+        resolve(sc, rounds=[3])
+    assert (err.value.source, err.value.key, err.value.allowed) == ("--rounds", "run.rounds",
+                                                                     "1..2")
+
+
+def test_one_master_seed_and_distinct_names_per_run(tmp_path):
+    a = scenario_from_dict(DENSE)
+    b = scenario_from_dict({**DENSE, "run": {**DENSE["run"], "seed": 8}})
+    with pytest.raises(ConfigError, match="master seed"):
+        run_experiment([a, b], tmp_path / "x")
+    with pytest.raises(ConfigError, match="must differ"):
+        plan([a, a])
+    with pytest.raises(ConfigError, match="workers"):
+        run_experiment(a, tmp_path / "x", workers=0)
+    assert not (tmp_path / "x").exists()
+
+
+def test_progress_bar_ends_at_every_trial(tmp_path, capsys):
+    _run(tmp_path, workers=2, progress=True)
+    err = capsys.readouterr().err
+    assert "100%" in err and "6/6 trials" in err
