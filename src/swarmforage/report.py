@@ -1,0 +1,114 @@
+"""The summary of a run, and the report files in its folder.
+
+:func:`summary` gives, per scenario, round and metric, every trial's value with the round's
+:class:`~swarmforage.metrics.RoundStats`. The same numbers are rendered as a rich table (the
+terminal), Markdown (``summary.md``) and JSON (``summary.json``, and ``--json`` on stdout).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+from rich.console import Console
+from rich.table import Table
+
+from .metrics import foraging_read_time, measures_aggregation, round_stats
+from .scenario import Scenario
+from .storage import Results, write_json, write_text
+
+FIGURES = "figures"
+_HEADER = ("Round", "Trials", "Mean", "Std", "68 % (mean ± std)", "68 % (16th–84th pct)")
+INTERVAL_NOTE = ("Std is the sample standard deviation (n − 1). The paper's \"68 % of the "
+                 "time\" range is shown two ways: mean ± std, and the empirical 16th–84th "
+                 "percentiles (linear interpolation).")
+
+
+def _metrics(scenario: Scenario) -> dict[str, tuple[str, float]]:
+    """The metrics reported for ``scenario``: column -> (what it counts and when, the time
+    it is read at [s])."""
+    out = {"collected": ("disks collected by", foraging_read_time(scenario))}
+    if measures_aggregation(scenario):
+        out["aggregated"] = (f"robots in a group of ≥ {scenario.metrics.min_group} at",
+                             scenario.run.duration)
+    return out
+
+
+def summary(results: Results) -> dict:
+    """JSON-ready summary: per scenario, its metrics (what each counts and the time [s] it
+    is read at) and per round each metric's trial values (in trial order) and statistics."""
+    out = []
+    for name, scenario in results.scenarios.items():
+        trials = results.trials[results.trials["scenario"] == name]
+        metrics = _metrics(scenario)
+        rounds = []
+        for r, group in trials.groupby("round", sort=True):
+            group = group.sort_values("trial")
+            entry: dict = {"round": int(r)}
+            for column in metrics:
+                values = group[column].to_numpy()
+                entry[column] = {"values": [int(v) for v in values],
+                                 **round_stats(values).as_dict()}
+            rounds.append(entry)
+        out.append({"scenario": name, "robots": scenario.robots.count,
+                    "metrics": {column: {"label": label, "read_at": t}
+                                for column, (label, t) in metrics.items()},
+                    "rounds": rounds})
+    return {"seed": results.manifest["plan"]["seed"], "scenarios": out}
+
+
+def tables(summary_data: dict) -> list[tuple[str, list[tuple[str, ...]]]]:
+    """(title, rows) of one table per scenario and metric; columns as ``_HEADER``."""
+    out = []
+    for sc in summary_data["scenarios"]:
+        for column, info in sc["metrics"].items():
+            title = f"{sc['scenario']}: {info['label']} t = {info['read_at']:g} s"
+            rows = [(str(r["round"]), str(s["n"]), f"{s['mean']:.2f}", f"{s['std']:.2f}",
+                     f"{s['low']:.1f} – {s['high']:.1f}", f"{s['p16']:.1f} – {s['p84']:.1f}")
+                    for r in sc["rounds"] for s in [r[column]]]
+            out.append((title, rows))
+    return out
+
+
+def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    """A GitHub Markdown table (``|`` in cells escaped)."""
+    def line(cells: Sequence[str]) -> str:
+        return "| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |"
+    return "\n".join([line(header), "|" + "---|" * len(header), *map(line, rows)])
+
+
+def markdown(results: Results, summary_data: dict, figures: list[Path]) -> str:
+    """``summary.md``: what was run, the tables, and the figures."""
+    m = results.manifest
+    lines = [f"# Results: {', '.join(results.scenarios)}", "",
+             f"swarmforage {m['version']}, master seed {m['plan']['seed']}, started "
+             f"{m['started']} on {m['host']['name']}.", "", INTERVAL_NOTE, ""]
+    for title, rows in tables(summary_data):
+        lines += [f"## {title}", "", markdown_table(_HEADER, rows), ""]
+    lines += ["## Figures", ""]
+    lines += [f"![{p.stem}]({FIGURES}/{p.name})" for p in figures if p.suffix == ".png"]
+    if not figures:
+        lines.append(f"Not drawn in this run: `swarmforage report {results.path}` draws them.")
+    return "\n".join(lines) + "\n"
+
+
+def print_summary(summary_data: dict, console: Console) -> None:
+    """The summary tables in the terminal."""
+    for title, rows in tables(summary_data):
+        table = Table(*_HEADER, title=title, title_justify="left")
+        for row in rows:
+            table.add_row(*row)
+        console.print(table)
+    console.print(INTERVAL_NOTE, style="dim")
+
+
+def write_report(results: Results, figures: bool = True) -> list[Path]:
+    """(Re-)write ``summary.json``, ``summary.md`` and (if ``figures``) every figure in the
+    results folder; returns the files written."""
+    data = summary(results)
+    drawn: list[Path] = []
+    if figures:
+        from .figures import make_figures  # matplotlib loads only when drawing
+        drawn = make_figures(results, results.path / FIGURES)
+    return [write_json(results.path / "summary.json", data),
+            write_text(results.path / "summary.md", markdown(results, data, drawn)), *drawn]
