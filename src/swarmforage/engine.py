@@ -17,7 +17,7 @@ from .camera.spec import CameraScene
 from .controllers import ControllerContext, Observation, build_controller
 from .physics import collect_disks, integrate, motor_response, resolve_contacts
 from .proximity import read_proximity
-from .recording import Recorder, RecordSpec
+from .recording import Recorder, RecordSpec, scene_meta
 from .results import BatchResult
 from .rng import TrialRandom, trial_seeds
 from .scenario import Scenario
@@ -142,11 +142,10 @@ class Simulation:
         if self.recorder is not None:
             recording = self.recorder.finish(
                 self.seeds, s.disks_xy, s.collected_step,
-                meta={"scenario": self.scenario.name, "round": self.round_number,
-                      "dt": self.dt, "state_names": list(self.controller.state_names),
-                      "arena_side": self.scenario.arena.side,
-                      "robot_radius": self.scenario.robots.radius,
-                      "disk_radius": self.scenario.disks.radius})
+                meta=scene_meta(self.scenario, self.round_number,
+                                self.controller.state_names)
+                | {"trials": self.trial_ids[self.recorder.index].tolist(),
+                   "every": self.recorder.every})
         return BatchResult(
             scenario=self.scenario.name, round_number=self.round_number, seeds=self.seeds,
             trial_ids=self.trial_ids, dt=self.dt, counts=np.stack(self._counts, axis=1),

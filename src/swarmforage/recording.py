@@ -9,13 +9,20 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import tempfile
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .camera.spec import BlobObservation
+from .errors import ConfigError
+
+if TYPE_CHECKING:
+    from .scenario import Scenario
 
 #: Blob fields kept in a recording (float32 is ample for drawing them).
 BLOB_FIELDS = ("valid", "size", "orientation", "x", "y", "width", "height", "colour", "source")
@@ -27,6 +34,74 @@ class RecordSpec:
 
     trials: tuple[int, ...] | None = None
     every: int = 1
+
+
+@dataclass(frozen=True)
+class RecordRequest:
+    """Which trials of a study to record, by trial number within a round (0-based): what a
+    ``--record`` option asks for. A study runs each round as one or more batches;
+    :meth:`spec_for` turns the request into the :class:`RecordSpec` of one batch, so that
+    only the chosen trials pay for recording.
+
+    ``trials``: trial numbers, or None for all; ``every``: keep every ``every``-th step.
+    """
+
+    trials: frozenset[int] | None = None
+    every: int = 1
+
+    @classmethod
+    def parse(cls, text: str, every: int = 1) -> "RecordRequest | None":
+        """``"none"`` (or empty): record nothing (None); ``"all"``; ``"first-per-round"``
+        (trial 0 of every round); or trial numbers and ranges, ``"0,3"``, ``"0-2,7"``."""
+        if every < 1:
+            raise ConfigError("record.every", f"is {every}", allowed="an integer >= 1")
+        words = text.strip().lower()
+        if words in ("", "none"):
+            return None
+        if words == "all":
+            return cls(None, every)
+        if words == "first-per-round":
+            return cls(frozenset({0}), every)
+        trials: set[int] = set()
+        for part in words.split(","):
+            match = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", part)
+            if match is None:
+                raise ConfigError("record", f"cannot read {text!r}", allowed="none, all, "
+                                  "first-per-round, or trial numbers like 0,3 or 0-2")
+            low, high = int(match[1]), int(match[2] or match[1])
+            trials.update(range(low, high + 1))
+        return cls(frozenset(trials), every)
+
+    def spec_for(self, trial_ids: Sequence[int] | np.ndarray) -> RecordSpec | None:
+        """The spec for a batch whose trials are ``trial_ids`` (``(B,)`` trial numbers), or
+        None when none of them is to be recorded."""
+        ids = np.asarray(trial_ids).reshape(-1)
+        chosen = (np.arange(ids.size) if self.trials is None
+                  else np.nonzero(np.isin(ids, sorted(self.trials)))[0])
+        if chosen.size == 0:
+            return None
+        return RecordSpec(trials=tuple(int(i) for i in chosen), every=self.every)
+
+
+def scene_meta(scenario: "Scenario", round_number: int,
+               state_names: Sequence[str]) -> dict:
+    """The JSON-able facts a viewer needs to draw a recording without its scenario file:
+    arena, bodies, state names, the proximity ring and the camera's field of view."""
+    from .proximity import sensor_angles  # late: proximity imports the scenario module
+    cam, prox = scenario.camera, scenario.proximity
+    return {
+        "scenario": scenario.name, "round": round_number, "dt": scenario.physics.dt,
+        "state_names": list(state_names), "arena_side": scenario.arena.side,
+        "wall_thickness": scenario.arena.wall_thickness,
+        "robot_radius": scenario.robots.radius, "disk_radius": scenario.disks.radius,
+        "collect_radius": scenario.disks.collect_radius,
+        "camera": {"resolution": cam.resolution, "view_angle_deg": cam.view_angle_deg,
+                   "forward_offset": cam.forward_offset, "height": cam.height,
+                   "tilt_deg": cam.tilt_deg, "far": cam.far},
+        "proximity": {"angles_deg": np.rad2deg(sensor_angles(prox)).tolist(),
+                      "range": prox.range, "opening_deg": prox.opening_deg,
+                      "ring_radius": prox.ring_radius, "no_detection": prox.no_detection},
+    }
 
 
 @dataclass
@@ -49,9 +124,11 @@ class Recording:
     meta: dict = field(default_factory=dict)
 
     def collected_at(self, k: int) -> np.ndarray:
-        """``(R, D)`` bool: which disks were already collected at recorded step ``k``."""
+        """``(R, D)`` bool: which disks were already collected in the state recorded at
+        ``k``: those collected by an earlier step (a disk collected by the step taken at
+        time ``times[k]`` is still green in that state; the camera saw it so)."""
         step = round(self.times[k] / self.meta["dt"])
-        return (self.collected_step >= 0) & (self.collected_step <= step)
+        return (self.collected_step >= 0) & (self.collected_step < step)
 
     def save(self, path: str | Path) -> Path:
         """Write a compressed ``.npz`` atomically (a temporary file renamed into place)."""
