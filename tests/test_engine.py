@@ -11,7 +11,7 @@ from swarmforage.checks import check_determinism
 from swarmforage.controllers.marconi import FORAGING, REBOUND
 from swarmforage.physics import OVERLAP_TOLERANCE
 
-from .conftest import make_scenario
+from conftest import make_scenario
 
 
 @st.composite
@@ -75,11 +75,11 @@ def test_same_seed_bit_identical_and_batch_independent():
     seeds = list(range(100, 140))
     check_determinism(sc, 2, seeds[:3], duration=3.0)
     # a trial alone equals the same trial inside a batch of 40
-    batch = Simulation(sc, 2, seeds).run(duration=3.0)
-    alone = Simulation(sc, 2, [seeds[17]]).run(duration=3.0)
+    batch = Simulation(sc, 2, seeds).run(duration=8.0)
+    alone = Simulation(sc, 2, [seeds[17]]).run(duration=8.0)
     assert np.array_equal(batch.final_poses[17], alone.final_poses[0])
     assert np.array_equal(batch.counts[17], alone.counts[0])
-    other = Simulation(sc, 2, [seeds[18]]).run(duration=3.0)
+    other = Simulation(sc, 2, [seeds[18]]).run(duration=8.0)
     assert not np.array_equal(other.final_poses[0], alone.final_poses[0])
 
 
