@@ -1,0 +1,244 @@
+"""Recording -> per-frame drawable data, shared by the HTML replay, the videos and the live
+view so that the three cannot disagree about what happened or where it is drawn.
+
+World coordinates are metres with the arena centred at the origin (x right, y up); headings
+are radians counter-clockwise from +x. Camera-image coordinates are the blob filter's:
+[0, 1] with y up and the robot's reference point at (0.5, 0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..camera.spec import COLOUR_BLUE, COLOUR_GREEN, COLOUR_NONE, COLOUR_RED
+from ..recording import Recording
+
+#: Known controller states: legend label and colour (kept clear of the disks' green and red).
+STATE_STYLES = {
+    "B": ("Behaviour", "#444444"), "F": ("Foraging", "#1f77b4"),
+    "R": ("Rebound", "#ff7f0e"), "A": ("Aggregation", "#9467bd"),
+    "Ra": ("Random", "#8c8c8c"), "cruise": ("cruise", "#1f77b4"),
+    "avoid": ("avoid", "#ff7f0e"),
+}
+#: Colours of states no style is known for, in order.
+FALLBACK_COLOURS = ("#1f77b4", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf")
+DISK_GREEN, DISK_RED = "#2ca02c", "#d62728"
+#: Blob colour code (camera.spec COLOUR_*) -> drawing colour.
+BLOB_COLOURS = {COLOUR_NONE: "#777777", COLOUR_RED: "#e41a1c", COLOUR_GREEN: "#2ca02c",
+                COLOUR_BLUE: "#377eb8"}
+
+
+@dataclass(frozen=True)
+class Scene:
+    """What does not change during a trial: arena, bodies, sensors (from recording meta).
+
+    ``disks_xy``: ``(D, 2)`` [m]; ``sensor_angles``: ``(S,)`` [rad] relative to the heading;
+    ``fov``: the camera's horizontal view angle [rad]; lengths in metres.
+    """
+
+    title: str
+    dt: float
+    arena_half: float
+    wall_thickness: float
+    robot_radius: float
+    disk_radius: float
+    disks_xy: np.ndarray
+    state_names: tuple[str, ...]
+    sensor_angles: np.ndarray
+    sensor_range: float
+    ring_radius: float
+    no_detection: float
+    fov: float
+    camera_offset: float
+    camera_tilt: float
+
+    @classmethod
+    def from_meta(cls, meta: dict, disks_xy: np.ndarray, title: str = "") -> "Scene":
+        """``meta`` as :func:`swarmforage.recording.scene_meta` writes it."""
+        cam, prox = meta["camera"], meta["proximity"]
+        return cls(title=title or f"{meta['scenario']}, round {meta['round']}",
+                   dt=float(meta["dt"]), arena_half=meta["arena_side"] / 2.0,
+                   wall_thickness=meta["wall_thickness"], robot_radius=meta["robot_radius"],
+                   disk_radius=meta["disk_radius"], disks_xy=np.asarray(disks_xy, float),
+                   state_names=tuple(meta["state_names"]),
+                   sensor_angles=np.deg2rad(prox["angles_deg"]),
+                   sensor_range=prox["range"], ring_radius=prox["ring_radius"],
+                   no_detection=prox["no_detection"],
+                   fov=np.deg2rad(cam["view_angle_deg"]), camera_offset=cam["forward_offset"],
+                   camera_tilt=np.deg2rad(cam["tilt_deg"]))
+
+    @property
+    def fov_length(self) -> float:
+        """How far the drawn field-of-view wedge reaches [m]: a third of the arena side."""
+        return 2.0 * self.arena_half / 3.0
+
+    @property
+    def horizon(self) -> float:
+        """Image height of the horizon (y up, [0, 1]): 0.5 for a level camera, higher when it
+        tilts down (pinhole model, square image)."""
+        return 0.5 + np.tan(self.camera_tilt) / (2.0 * np.tan(self.fov / 2.0))
+
+    def state_styles(self) -> list[tuple[str, str, str]]:
+        """``(name, label, colour)`` of each controller state, indexed by state number."""
+        fallback = iter(FALLBACK_COLOURS * (1 + len(self.state_names)))
+        styles = []
+        for name in self.state_names:
+            label, colour = STATE_STYLES.get(name, (name, None))
+            styles.append((name, label, colour or next(fallback)))
+        return styles
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One instant of one trial: the state the controller saw and what it made of it.
+
+    ``poses``: ``(N, 3)``; ``state``: ``(N,)`` state numbers; ``proximity``: ``(N, S)`` [m];
+    ``collected``: ``(D,)`` bool (red disks); ``blobs``: ``(N, K)`` arrays keyed by blob field
+    (``valid``, ``x``, ``y``, ``width``, ``height``, ``colour``, ``orientation``);
+    ``trail``: ``(L, N, 2)`` recent positions, oldest first, ending at ``poses``;
+    ``curve_times`` / ``curve_counts``: ``(H,)`` the collected-count curve up to now.
+    """
+
+    time: float
+    poses: np.ndarray
+    state: np.ndarray
+    proximity: np.ndarray
+    collected: np.ndarray
+    blobs: dict[str, np.ndarray]
+    trail: np.ndarray
+    curve_times: np.ndarray
+    curve_counts: np.ndarray
+
+    @property
+    def count(self) -> int:
+        return int(self.collected.sum())
+
+
+@dataclass(frozen=True)
+class TrialFrames:
+    """Every recorded frame of one trial, as arrays over frames ``T``.
+
+    ``times``: ``(T,)`` [s]; ``poses``: ``(T, N, 3)``; ``state``: ``(T, N)``;
+    ``proximity``: ``(T, N, S)``; ``collected``: ``(T, D)`` bool; ``blobs``: ``(T, N, K)``.
+    """
+
+    scene: Scene
+    times: np.ndarray
+    poses: np.ndarray
+    state: np.ndarray
+    proximity: np.ndarray
+    collected: np.ndarray
+    blobs: dict[str, np.ndarray]
+
+    @classmethod
+    def from_recording(cls, recording: Recording, trial: int = 0) -> "TrialFrames":
+        """Frames of recorded trial ``trial`` (an index into the recording's trials)."""
+        meta = recording.meta
+        if not 0 <= trial < recording.poses.shape[0]:
+            raise IndexError(f"the recording holds {recording.poses.shape[0]} trial(s); "
+                             f"there is no trial index {trial}")
+        trial_ids = meta.get("trials", list(range(recording.poses.shape[0])))
+        title = (f"{meta['scenario']}, round {meta['round']}, trial {trial_ids[trial]} "
+                 f"(seed {int(recording.seeds[trial])})")
+        collected = np.stack([recording.collected_at(k)[trial]
+                              for k in range(recording.times.size)])
+        return cls(scene=Scene.from_meta(meta, recording.disks_xy[trial], title),
+                   times=np.asarray(recording.times, float), poses=recording.poses[trial],
+                   state=recording.state[trial], proximity=recording.proximity[trial],
+                   collected=collected,
+                   blobs={k: v[trial] for k, v in recording.blobs.items()})
+
+    @property
+    def n_frames(self) -> int:
+        return self.times.size
+
+    def thin(self, every: int) -> "TrialFrames":
+        """Every ``every``-th frame (a lighter replay of a full-rate recording)."""
+        if every < 1:
+            raise ValueError(f"every must be >= 1, not {every}")
+        pick = slice(None, None, every)
+        return TrialFrames(scene=self.scene, times=self.times[pick], poses=self.poses[pick],
+                           state=self.state[pick], proximity=self.proximity[pick],
+                           collected=self.collected[pick],
+                           blobs={k: v[pick] for k, v in self.blobs.items()})
+
+    @property
+    def counts(self) -> np.ndarray:
+        """``(T,)`` disks collected at each frame."""
+        return self.collected.sum(axis=1)
+
+    def trail_start(self, k: int, trail_seconds: float) -> int:
+        """First frame of the trail of frame ``k``: frames less than ``trail_seconds`` old."""
+        return int(np.searchsorted(self.times, self.times[k] - trail_seconds, side="left"))
+
+    def frame(self, k: int, trail_seconds: float = 0.0) -> Frame:
+        """Frame ``k`` with a trail of the last ``trail_seconds`` of simulated time."""
+        start = self.trail_start(k, trail_seconds)
+        return Frame(time=float(self.times[k]), poses=self.poses[k], state=self.state[k],
+                     proximity=self.proximity[k], collected=self.collected[k],
+                     blobs={name: v[k] for name, v in self.blobs.items()},
+                     trail=self.poses[start:k + 1, :, :2],
+                     curve_times=self.times[:k + 1], curve_counts=self.counts[:k + 1])
+
+    def frame_indices(self, fps: float, speed: float = 1.0, start: float = 0.0,
+                      end: float | None = None) -> np.ndarray:
+        """Frames to show for a video at ``fps`` frames per second of wall time, playing
+        ``speed`` simulated seconds per second, from ``start`` to ``end`` [s]: the last
+        recorded frame at or before each video frame's time."""
+        end = float(self.times[-1]) if end is None else min(end, float(self.times[-1]))
+        if end < start:
+            raise ValueError(f"the time window {start:g}..{end:g} s is empty")
+        video_times = np.arange(start, end + 1e-9, speed / fps)
+        return np.maximum(np.searchsorted(self.times, video_times + 1e-9, side="right") - 1,
+                          0)
+
+
+def headings(poses: np.ndarray, radius: float) -> np.ndarray:
+    """``(N, 2, 2)`` segments from each robot's centre to its front rim (``poses`` ``(N, 3)``)."""
+    ends = poses[:, :2] + radius * np.stack([np.cos(poses[:, 2]), np.sin(poses[:, 2])], -1)
+    return np.stack([poses[:, :2], ends], axis=1)
+
+
+def sensor_rays(poses: np.ndarray, proximity: np.ndarray, scene: Scene) -> tuple[np.ndarray,
+                                                                                 np.ndarray]:
+    """Proximity rays to draw: ``(N, S, 2, 2)`` segments from each sensor on the ring along
+    its axis, as long as the reading (the full range when nothing is detected), and
+    ``(N, S)`` bool detected. ``poses``: ``(N, 3)``; ``proximity``: ``(N, S)`` [m]."""
+    psi = poses[:, 2:3] + scene.sensor_angles
+    unit = np.stack([np.cos(psi), np.sin(psi)], axis=-1)
+    start = poses[:, None, :2] + scene.ring_radius * unit
+    detected = proximity <= scene.sensor_range
+    length = np.where(detected, proximity, scene.sensor_range)
+    return np.stack([start, start + length[..., None] * unit], axis=2), detected
+
+
+def camera_wedges(poses: np.ndarray, scene: Scene) -> np.ndarray:
+    """``(N, 3, 2)`` triangles of the cameras' horizontal fields of view: apex at the camera
+    (``camera_offset`` ahead of the centre), sides ``fov_length`` long."""
+    theta = poses[:, 2]
+    apex = poses[:, :2] + scene.camera_offset * np.stack([np.cos(theta), np.sin(theta)], -1)
+    sides = [apex + scene.fov_length * np.stack([np.cos(theta + s), np.sin(theta + s)], -1)
+             for s in (scene.fov / 2.0, -scene.fov / 2.0)]
+    return np.stack([apex, *sides], axis=1)
+
+
+def proximity_activation(proximity: np.ndarray, scene: Scene) -> np.ndarray:
+    """Bar heights in [0, 1] for readings ``proximity`` [m]: 0 when nothing is detected,
+    rising to 1 as the obstacle reaches the sensor."""
+    detected = proximity <= scene.sensor_range
+    return np.where(detected, 1.0 - proximity / scene.sensor_range, 0.0)
+
+
+def blob_boxes(blobs: dict[str, np.ndarray], robot: int) -> list[tuple[float, float, float,
+                                                                      float, str, bool]]:
+    """The valid blobs of robot ``robot``'s camera, largest first, as
+    ``(x, y, width, height, colour, is_robot)`` in image coordinates (y up). ``is_robot``:
+    the blob filter reports a non-zero orientation, which is how the controller tells an
+    e-puck from a disk."""
+    valid = np.nonzero(blobs["valid"][robot])[0]
+    return [(float(blobs["x"][robot, k]), float(blobs["y"][robot, k]),
+             float(blobs["width"][robot, k]), float(blobs["height"][robot, k]),
+             BLOB_COLOURS.get(int(blobs["colour"][robot, k]), BLOB_COLOURS[COLOUR_NONE]),
+             bool(blobs["orientation"][robot, k] != 0)) for k in valid]

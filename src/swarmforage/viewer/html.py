@@ -1,0 +1,98 @@
+"""The self-contained HTML replay: one file, data embedded, no network, shown in a browser or
+inline in Jupyter.
+
+The page (``replay.html``, shipped as package data) draws from :func:`payload`, which packs
+a :class:`~swarmforage.viewer.frames.TrialFrames` into base64 little-endian typed arrays
+(float32 for coordinates, which is 0.1 um at 1.5 m, ample for drawing).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+from importlib.resources import files
+from pathlib import Path
+
+import numpy as np
+
+from .frames import BLOB_COLOURS, DISK_GREEN, DISK_RED, TrialFrames
+
+#: Where the template takes the data and the title.
+_DATA_MARK = "/*__REPLAY_DATA__*/null"
+_TITLE_MARK = "__REPLAY_TITLE__"
+#: Robot's-eye blob shapes as the page codes them.
+_BLOB_DISK, _BLOB_ROBOT = 0, 1
+
+
+def _b64(array: np.ndarray, dtype: str) -> str:
+    return base64.b64encode(np.ascontiguousarray(array, dtype=dtype).tobytes()).decode()
+
+
+def _packed_blobs(blobs: dict[str, np.ndarray]) -> dict:
+    """Valid blobs only, CSR-style over (frame, robot): ``offsets`` ``(T * N + 1,)`` into
+    ``boxes`` ``(M, 4)`` (x, y, width, height), ``colour`` ``(M,)`` and ``shape`` ``(M,)``."""
+    valid = blobs["valid"]
+    offsets = np.concatenate([[0], np.cumsum(valid.sum(axis=-1).reshape(-1))])
+    boxes = np.stack([blobs[k][valid] for k in ("x", "y", "width", "height")], axis=-1)
+    shape = np.where(blobs["orientation"][valid] != 0, _BLOB_ROBOT, _BLOB_DISK)
+    return {"offsets": _b64(offsets, "<i4"), "boxes": _b64(boxes, "<f4"),
+            "colour": _b64(blobs["colour"][valid], "u1"), "shape": _b64(shape, "u1")}
+
+
+def payload(frames: TrialFrames) -> dict:
+    """Everything the page draws, JSON-able. Array shapes as in ``TrialFrames``."""
+    scene = frames.scene
+    t, n, _ = frames.poses.shape
+    return {
+        "scene": {
+            "title": scene.title, "dt": scene.dt, "arenaHalf": scene.arena_half,
+            "wall": scene.wall_thickness, "robotRadius": scene.robot_radius,
+            "diskRadius": scene.disk_radius, "disks": scene.disks_xy.tolist(),
+            "states": [{"name": name, "label": label, "colour": colour}
+                       for name, label, colour in scene.state_styles()],
+            "sensorAngles": scene.sensor_angles.tolist(), "sensorRange": scene.sensor_range,
+            "ringRadius": scene.ring_radius, "fov": scene.fov,
+            "cameraOffset": scene.camera_offset, "fovLength": scene.fov_length,
+            "horizon": scene.horizon, "diskGreen": DISK_GREEN, "diskRed": DISK_RED,
+            "blobColours": {str(k): v for k, v in BLOB_COLOURS.items()},
+        },
+        "frames": {
+            "count": t, "robots": n, "sensors": frames.proximity.shape[-1],
+            "times": _b64(frames.times, "<f8"), "poses": _b64(frames.poses, "<f4"),
+            "state": _b64(frames.state, "u1"), "proximity": _b64(frames.proximity, "<f4"),
+            "collected": _b64(frames.collected, "u1"), "counts": _b64(frames.counts, "<u2"),
+            "blobs": _packed_blobs(frames.blobs),
+        },
+    }
+
+
+def render_html(frames: TrialFrames) -> str:
+    """The replay page of ``frames`` as one HTML document."""
+    template = files(__package__).joinpath("replay.html").read_text(encoding="utf-8")
+    data = json.dumps(payload(frames), separators=(",", ":")).replace("</", "<\\/")
+    return (template.replace(_TITLE_MARK, html.escape(frames.scene.title))
+            .replace(_DATA_MARK, data))
+
+
+class Replay:
+    """A replay page: ``save`` it to a file, or let Jupyter show it inline (an iframe whose
+    ``srcdoc`` is the whole page, so it needs no server and no network).
+
+    >>> Replay(TrialFrames.from_recording(recording)).save("trial.html")  # doctest: +SKIP
+    """
+
+    def __init__(self, frames: TrialFrames, height: int = 760) -> None:
+        self.frames = frames
+        self.height = height
+        self.html = render_html(frames)
+
+    def save(self, path: str | Path) -> Path:
+        path = Path(path)
+        path.write_text(self.html, encoding="utf-8")
+        return path
+
+    def _repr_html_(self) -> str:
+        return (f'<iframe srcdoc="{html.escape(self.html, quote=True)}" '
+                f'style="width: 100%; height: {self.height}px; border: 0" '
+                'sandbox="allow-scripts"></iframe>')
