@@ -66,7 +66,8 @@ class Simulation:
         n = self.state.poses.shape[1]
         context = ControllerContext(batch=batch, robots=n, dt=self.dt,
                                     rng=TrialRandom(self.seeds.astype(np.uint64)
-                                                    ^ np.uint64(_CONTROLLER_STREAMS)))
+                                                    ^ np.uint64(_CONTROLLER_STREAMS)),
+                                    camera=self.scenario.camera)
         self.controller = (self._controller_factory(context) if self._controller_factory
                            else build_controller(self.scenario.controller, context))
         self._counts = [self.state.collected_count.astype(np.int16)]
@@ -133,6 +134,7 @@ class Simulation:
             self.step()
             if progress is not None:
                 progress(1)
+        self.controller.finish()
         return self.result()
 
     def result(self) -> BatchResult:

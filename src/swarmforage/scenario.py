@@ -295,4 +295,20 @@ def load_scenario(spec: str | Path) -> Scenario:
         data = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as err:
         raise ConfigError("toml", f"not valid TOML: {err}", source=str(path)) from None
-    return scenario_from_dict(data, str(path))
+    return scenario_from_dict(_relative_to(data, path.parent), str(path))
+
+
+def _relative_to(data: dict, folder: Path) -> dict:
+    """``data`` with the controller's file options (``Controller.path_options``) made
+    relative to the scenario file's ``folder``, so a scenario and its scripts move together."""
+    from .controllers import get_controller  # late import: registry needs scenario
+    spec = data.get("controller")
+    if not isinstance(spec, dict) or not isinstance(spec.get("options"), dict):
+        return data
+    try:
+        names = get_controller(spec.get("name", ControllerSpec().name)).path_options
+    except ConfigError:
+        return data  # validation reports the unknown controller
+    options = {key: str(folder / value) if key in names and isinstance(value, str) else value
+               for key, value in spec["options"].items()}
+    return {**data, "controller": {**spec, "options": options}}

@@ -14,7 +14,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ..camera.spec import BlobObservation
+from ..camera.spec import BlobObservation, CameraSpec
 from ..rng import TrialRandom
 
 
@@ -47,12 +47,14 @@ class Action:
 
 @dataclass(frozen=True)
 class ControllerContext:
-    """Fixed facts about the batch a controller drives."""
+    """Fixed facts about the batch a controller drives. ``camera`` is the robots' camera
+    (its resolution, for controllers that work in pixels, such as V-REP scripts)."""
 
     batch: int
     robots: int
     dt: float
     rng: TrialRandom
+    camera: CameraSpec = CameraSpec()
 
 
 class Controller(ABC):
@@ -63,6 +65,8 @@ class Controller(ABC):
     name: ClassVar[str]
     Options: ClassVar[type]
     state_names: ClassVar[tuple[str, ...]] = ("run",)
+    #: Options that name files: a scenario file's relative paths are relative to it.
+    path_options: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, options: Any, context: ControllerContext) -> None:
         self.options = options
@@ -71,3 +75,7 @@ class Controller(ABC):
     @abstractmethod
     def act(self, obs: Observation) -> Action:
         """Decide every robot's wheel speeds for this step."""
+
+    def finish(self) -> None:
+        """Called once when a run ends, after its last step (V-REP scripts' cleanup); most
+        controllers hold nothing to release."""
