@@ -40,6 +40,7 @@ def build_controller(spec, context: ControllerContext) -> Controller:
 
 
 from . import braitenberg, marconi  # noqa: E402,F401  (registers the built-in controllers)
+from ..lua import controller as _lua  # noqa: E402,F401  (vrep-lua; imports lupa lazily)
 
 __all__ = ["Action", "Controller", "ControllerContext", "Observation", "register",
            "controller_names", "get_controller", "controller_options", "build_controller"]
