@@ -42,7 +42,7 @@ class ArenaView:
         self.figure = figure if figure is not None else Figure(figsize=(9.6, 6.0))
         grid = self.figure.add_gridspec(3, 2, width_ratios=(1.55, 1.0),
                                         height_ratios=(1.0, 1.15, 0.75), left=0.01,
-                                        right=0.98, top=0.93, bottom=0.04, wspace=0.08,
+                                        right=0.98, top=0.89, bottom=0.05, wspace=0.08,
                                         hspace=0.35)
         self.arena = self.figure.add_subplot(grid[:, 0])
         self.curve = self.figure.add_subplot(grid[0, 1])
@@ -127,10 +127,10 @@ class ArenaView:
         self.bar_rects = bars.bar(np.arange(count), np.zeros(count), color="#cccccc")
         bars.set_ylim(0, 1)
         bars.set_yticks([])
-        bars.set_xticks(np.arange(count),
-                        [f"{i + 1}\n{np.rad2deg(a):+.0f}" for i, a in
-                         enumerate(sc.sensor_angles)], fontsize=6)
+        bars.set_xticks(np.arange(count), [str(i + 1) for i in range(count)], fontsize=7)
         bars.set_title("proximity", fontsize=8, loc="left")
+        bars.set_xlabel(f"sensor (1 at {np.rad2deg(sc.sensor_angles[0]):+.0f}\N{DEGREE SIGN})",
+                        fontsize=7, labelpad=1)
 
     def _build_legend(self, states: Sequence[int]) -> None:
         handles = [Line2D([], [], marker="o", ls="", markerfacecolor=colour,
