@@ -41,6 +41,10 @@ class Agreement:
                 f"orientation (zero/non-zero) {self.rate('orientation_ok'):.2%}; "
                 f"unmatched extra blobs {self.extra}")
 
+    def counts(self) -> str:
+        return (f"{self.matched}/{self.reference} matched, {self.agree}/{self.reference} "
+                f"within 1 px and 20 %")
+
 
 def compare(reference: BlobObservation, candidate: BlobObservation, res: int,
             pixel_tol: float = 1.0, size_tol: float = 0.2,
@@ -48,7 +52,7 @@ def compare(reference: BlobObservation, candidate: BlobObservation, res: int,
     """Match ``candidate``'s blobs to ``reference``'s; see the module doc.
 
     ``select(b, n, k) -> bool`` restricts which reference blobs are counted (e.g. one
-    category); extras are counted over the selected views' unmatched candidate blobs.
+    category); unmatched candidate blobs (``extra``) are only counted without it.
     """
     out = Agreement()
     batch, robots, _ = reference.valid.shape
@@ -81,5 +85,6 @@ def compare(reference: BlobObservation, candidate: BlobObservation, res: int,
                 if not (pos_ok and size_ok):
                     out.misses.append((b, n, int(k), f"dpos {min(dist):.2f}px size {rs * res * res:.0f}"
                                                      f"->{cs * res * res:.0f}"))
-            out.extra += len(can)
+            if select is None:
+                out.extra += len(can)
     return out

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .appearance import saturated_parts
+from .appearance import BODY_HEIGHT, WHEEL_RADIUS, saturated_parts
 from .geometry import Intrinsics, camera_frames
 from .runs import Runs, blobs_from_runs
 from .scanline import (RowSegments, floor_disk_rows, part_rows, piece_columns,
@@ -67,23 +67,55 @@ class FastCamera:
                                  spec.height, tilt, intr)]
         n_parts = len(self.parts)
         if robots > 1 and n_parts > 0:
-            v, k, p = np.meshgrid(views, np.arange(robots), np.arange(n_parts), indexing="ij")
-            keep = k != (v % robots)
-            v, k, p = v[keep], k[keep], p[keep]
+            v, k = np.nonzero(self._robots_in_view(fr, poses, scene.robot_radius))
+            v = np.repeat(v, n_parts)
+            k = np.repeat(k, n_parts)
+            p = np.tile(np.arange(n_parts), v.shape[0] // n_parts)
             parts.append(part_rows(fr.origin[v], fr.right[v], fr.axis[v], fr.up[v],
                                    poses.reshape(n_views, 3)[trials[v] * robots + k],
                                    v, trials[v], k, p, self.parts, self.part_colours,
                                    scene.robot_radius, intr))
         return RowSegments.concat(parts)
 
-    def runs(self, scene: CameraScene) -> Runs:
-        """The filtered images of all views as runs, occlusion by robot bodies applied."""
+    def _robots_in_view(self, fr, poses: np.ndarray, radius: float) -> np.ndarray:
+        """``(V, N)``: may robot ``k`` appear in view ``v`` at all? (Its bounding prism,
+        reach ``radius + WHEEL_RADIUS`` around the axis, height ``BODY_HEIGHT``, projects
+        into the image and is not wholly nearer than the near plane; never itself.)"""
+        intr = self.intr
+        batch, robots = poses.shape[:2]
+        n_views = batch * robots
+        reach = radius + WHEEL_RADIUS
+        corner = np.array([[sx * reach, sy * reach, z] for sx in (-1, 1) for sy in (-1, 1)
+                           for z in (0.0, BODY_HEIGHT)])
+        centres = np.zeros((batch, robots, 3))
+        centres[..., :2] = poses[..., :2]
+        pts = centres[:, None, :, None, :] + corner  # (B, N viewer, N robot, 8, 3)
+        pts = np.broadcast_to(pts, (batch, robots, robots, 8, 3)).reshape(n_views, robots, 8, 3)
+        d = pts - fr.origin[:, None, None, :]
+        yc = np.einsum("vnck,vk->vnc", d, fr.axis)
+        xc = np.einsum("vnck,vk->vnc", d, fr.right)
+        zc = np.einsum("vnck,vk->vnc", d, fr.up)
+        front = yc > intr.near
+        any_front, all_front = front.any(-1), front.all(-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = xc / yc
+            w = zc / yc
+        lim = (intr.half + 0.5) / intr.focal_px  # beyond the outermost pixel centres
+        off = (((u.max(-1) < -lim) | (u.min(-1) > lim) | (w.max(-1) < -lim) | (w.min(-1) > lim))
+               & all_front)
+        ok = any_front & ~off & (yc.min(-1) <= intr.far)
+        ok[np.arange(n_views), np.arange(n_views) % robots] = False
+        return ok
+
+    def runs(self, scene: CameraScene, occlude: bool = True) -> Runs:
+        """The filtered images of all views as runs, occlusion by robot bodies applied
+        (``occlude=False``: without it, e.g. to tell which disks are partly hidden)."""
         intr = self.intr
         poses = np.asarray(scene.poses, dtype=np.float64)
         robots = poses.shape[1]
         seg = self.segments(scene)
         m = len(seg)
-        if robots > 1 and m > 0:
+        if occlude and robots > 1 and m > 0:
             origin = camera_frames(poses.reshape(-1, 3), self.spec).origin
             centres = poses[seg.trial, :, :2] - origin[seg.view, None, :2]
             active = np.ones((m, robots), dtype=bool)
@@ -91,7 +123,14 @@ class FastCamera:
             active[rows, seg.view % robots] = False
             owned = seg.owner >= 0
             active[rows[owned], seg.owner[owned]] = False
-            lo, hi = shadow_intervals(seg.q0, seg.qw, centres, scene.robot_radius, active)
+            active &= _may_occlude(seg, centres, scene.robot_radius)
+            lo = np.full((m, robots), np.inf)
+            hi = np.full((m, robots), -np.inf)
+            pm, pk = np.nonzero(active)
+            if pm.size:
+                plo, phi = shadow_intervals(seg.q0[pm], seg.qw[pm], centres[pm, pk][:, None],
+                                            scene.robot_radius, np.ones((pm.size, 1), bool))
+                lo[pm, pk], hi[pm, pk] = plo[:, 0], phi[:, 0]
         else:
             lo = np.full((m, 1), np.inf)
             hi = np.full((m, 1), -np.inf)
@@ -115,3 +154,28 @@ class FastCamera:
         return pack_blobs(batch, robots, self.spec.max_blobs, blobs.view, blobs.size / res ** 2,
                           orient, blobs.cx / res, blobs.cy / res, blobs.w / res, blobs.h / res,
                           blobs.colour, blobs.source)
+
+
+def _may_occlude(seg: RowSegments, centres: np.ndarray, radius: float) -> np.ndarray:
+    """``(M, N)``: can body ``k`` (centre relative to the camera) hide part of segment ``m``?
+
+    A cheap, conservative test before the exact shadow: the body's bearing interval
+    (centre bearing +- asin(R/d)) must overlap the segment's (between its end points'
+    bearings; segments lie in front of the camera), and its nearest point must be nearer
+    than the segment's farthest end.
+    """
+    e0 = seg.q0 + seg.lam0[:, None] * seg.qw
+    e1 = seg.q0 + seg.lam1[:, None] * seg.qw
+    n0 = np.hypot(e0[:, 0], e0[:, 1])
+    n1 = np.hypot(e1[:, 0], e1[:, 1])
+    mid = e0 / n0[:, None] + e1 / n1[:, None]  # bisector of the two end bearings
+    seg_half = np.arctan2(np.abs(e0[:, 0] * e1[:, 1] - e0[:, 1] * e1[:, 0]),
+                          e0[:, 0] * e1[:, 0] + e0[:, 1] * e1[:, 1]) / 2
+    reach = np.maximum(n0, n1)[:, None]
+    dist = np.hypot(centres[..., 0], centres[..., 1])
+    body_half = np.arcsin(np.clip(radius / np.maximum(dist, 1e-12), 0.0, 1.0))
+    # angle between the body's bearing and the segment's mid bearing, in [0, pi]
+    gap = np.arctan2(np.abs(mid[:, None, 0] * centres[..., 1] - mid[:, None, 1] * centres[..., 0]),
+                     mid[:, None, 0] * centres[..., 0] + mid[:, None, 1] * centres[..., 1])
+    overlap = gap <= seg_half[:, None] + body_half + 1e-9
+    return overlap & (dist - radius < reach)

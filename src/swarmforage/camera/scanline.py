@@ -167,13 +167,16 @@ def part_rows(origin: np.ndarray, right: np.ndarray, axis: np.ndarray, up: np.nd
     res, focal = intr.resolution, intr.focal_px
     az = robots[:, 2] + parts.azimuth[part_index]
     nx, ny = np.cos(az), np.sin(az)
+    tx, ty = robots[:, 0] + body_radius * nx, robots[:, 1] + body_radius * ny
+    # camera on the plane's outer side, else the part faces away: drop it right away
+    facing = np.nonzero((origin[:, 0] - tx) * nx + (origin[:, 1] - ty) * ny > 0)[0]
+    origin, right, axis, up = origin[facing], right[facing], axis[facing], up[facing]
+    robots, views, trials = robots[facing], views[facing], trials[facing]
+    owners, part_index = owners[facing], part_index[facing]
+    nx, ny, tx, ty = nx[facing], ny[facing], tx[facing], ty[facing]
     zeros = np.zeros_like(nx)
-    normal = np.stack([nx, ny, zeros], axis=-1)
     tangent = np.stack([-ny, nx, zeros], axis=-1)
-    touch = np.stack([robots[:, 0] + body_radius * nx, robots[:, 1] + body_radius * ny, zeros],
-                     axis=-1)
-    rel = touch - origin
-    facing = np.einsum("ck,ck->c", -rel, normal) > 0  # camera on the plane's outer side
+    rel = np.stack([tx, ty, zeros], axis=-1) - origin
     ang = parts.angle[part_index]
     ca, sa = np.cos(ang), np.sin(ang)
     m1, m2 = parts.centre_t[part_index], parts.centre_z[part_index]
@@ -188,7 +191,7 @@ def part_rows(origin: np.ndarray, right: np.ndarray, axis: np.ndarray, up: np.nd
     xc = np.einsum("cak,ck->ca", corners, right)
     zc = np.einsum("cak,ck->ca", corners, up)
     in_front = yc > intr.near
-    ok = facing & in_front.any(axis=1) & (yc.min(axis=1) <= intr.far)
+    ok = in_front.any(axis=1) & (yc.min(axis=1) <= intr.far)
     all_front = in_front.all(axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
         pxs = intr.half + focal * xc / yc

@@ -39,13 +39,15 @@ class CameraSpec:
     robot_appearance: str = option(
         "red", choices=("red", "green", "invisible"),
         help="how other e-pucks pass the camera's colour filter: red (LEDs and wheel pattern, "
-             "the decoded default), green (tyres read green) or invisible",
+             "the decoded default), green (tyres read green: the wheel pattern is green) "
+             "or invisible (bodies still occlude); see camera.appearance",
         source="reference notes: our inference from the decoded colours")
     orientation_rule: str = option(
         "vrep", choices=("vrep", "paper"),
-        help="vrep: every blob's orientation is V-REP's minimum-area-rectangle angle (a "
-             "floor disk seen off-centre, a tilted ellipse, can get a non-zero value); "
-             "paper: blobs made only of floor-disk pixels report 0, as the paper states",
+        help="vrep: every blob's orientation is V-REP's minimum-area-rectangle angle "
+             "(whole disks give 0, disks cut by the image border or merged blobs can be "
+             "non-zero); paper: blobs made only of floor-disk pixels report 0, as the "
+             "paper states",
         source="V-REP simpleFilter.cpp blob extraction; paper section II-C")
     max_blobs: int = option(16, low=1, high=256,
                             help="blobs kept per robot and step, largest first")
@@ -64,8 +66,9 @@ class BlobObservation:
     - ``orientation``: [rad], V-REP's blob orientation (angle of the blob's minimum-area
       bounding rectangle, ``vrep_blob``): 0 for floor disks and non-zero for other robots'
       wheel blobs, as the paper states; exceptions under V-REP's own rule
-      (``orientation_rule="vrep"``, the default): ~2 % of disk blobs (tilted ellipses seen
-      off-centre) are non-zero and 1-2 pixel blobs (far LEDs) are 0
+      (``orientation_rule="vrep"``, the default): ~2 % of disk blobs (disks cut by the
+      image border, blobs merged with another) are non-zero, and 1-2 pixel blobs (far
+      LEDs, far wheel bars) are 0
     - ``x``, ``y``: V-REP's blob position, the centre of that rectangle (not the area
       centroid); ``width``, ``height``: its extents, fractions of the image
     - ``colour``: int8 COLOUR_* of the pixel at the centroid

@@ -35,10 +35,14 @@ Consequences worth knowing
     - The reported "position" is the centre of the (rotated) bounding box, **not** the area
       centroid and not the projected centre of the object.
     - Orientation is 0 for one-pixel blobs, horizontal or vertical runs and axis-aligned
-      shapes, and non-zero for shapes whose bounding box shrinks when rotated. A floor disk
-      seen off-centre projects to a *tilted* ellipse (the conic's ``u v`` term is
-      proportional to the disk's lateral offset), so V-REP can report a non-zero orientation
-      for a disk; see ``CameraSpec.orientation_rule``.
+      shapes, and non-zero for shapes whose bounding box shrinks when rotated; the angle is
+      only defined modulo 90 deg and the search reports values in about (-90, +22.5] deg
+      (a bar at +30 deg is reported as -60 deg).
+    - A floor disk seen off-centre projects to a slightly *tilted* ellipse (the conic's
+      ``u v`` term is proportional to the disk's lateral offset), but the tilt is too small
+      for the coarse-to-fine search to leave 0: measured on random scenes, whole disks
+      always give 0, as the paper says. Disks cut by the image border (~3 % of those) or
+      merged with another blob can give non-zero values; see ``CameraSpec.orientation_rule``.
 
 Reading a blob's colour (appendix lines 36-42)
     ``sim.getVisionSensorImage(cam, res*x, res*y, 1, 1)``: V-REP converts the Lua numbers to
@@ -110,6 +114,19 @@ def centroid_pixel(cx: np.ndarray, cy: np.ndarray, res: int) -> tuple[np.ndarray
     return i, j
 
 
+def _boxes(px: np.ndarray, py: np.ndarray, starts: np.ndarray, owner: np.ndarray,
+           angles: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Extents of every blob's points rotated by ``angles`` ``(S, nb)``: x0, x1, y0, y1.
+
+    ``owner`` ``(M,)`` is the blob of each point (points grouped as ``starts`` says)."""
+    ca = np.cos(angles)[:, owner]
+    sa = np.sin(angles)[:, owner]
+    x = px * ca - py * sa
+    y = px * sa + py * ca
+    return (np.minimum.reduceat(x, starts, axis=1), np.maximum.reduceat(x, starts, axis=1),
+            np.minimum.reduceat(y, starts, axis=1), np.maximum.reduceat(y, starts, axis=1))
+
+
 def rectangle_search(px: np.ndarray, py: np.ndarray, starts: np.ndarray
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """V-REP's minimum-area bounding-rectangle search, for many blobs at once.
@@ -120,53 +137,58 @@ def rectangle_search(px: np.ndarray, py: np.ndarray, starts: np.ndarray
     matter), so callers may pass all boundary pixels (as V-REP does) or just the end pixels
     of every row run.
 
+    V-REP tries the angles one after the other and keeps a candidate only if its area is
+    strictly smaller; here each stage's candidates are evaluated together and the first
+    minimum (current best first, then candidates in V-REP's order) is kept, which selects
+    the same angle. Blobs within one row or one column have area 0 at angle 0, which
+    nothing can beat, and skip the search.
+
     Returns per blob: ``orientation`` [rad] (V-REP's sign: minus the best angle), centre
     ``cx, cy`` [px] (already including V-REP's +0.5), and extents ``w, h`` [px].
     """
     starts = np.asarray(starts, dtype=np.int64)
-    nb = starts.shape[0]
-    counts = np.diff(np.append(starts, px.shape[0]))
     px = np.asarray(px, dtype=np.float64)
     py = np.asarray(py, dtype=np.float64)
-    best_a = np.zeros(nb)
-    best_s = np.full(nb, np.inf)
-    best_w = np.zeros(nb)
-    best_h = np.zeros(nb)
-    best_cx = np.zeros(nb)
-    best_cy = np.zeros(nb)
-
-    def consider(angle: np.ndarray) -> None:
-        a = np.repeat(angle, counts)
-        ca, sa = np.cos(a), np.sin(a)
-        x = px * ca - py * sa
-        y = px * sa + py * ca
-        x0, x1 = np.minimum.reduceat(x, starts), np.maximum.reduceat(x, starts)
-        y0, y1 = np.minimum.reduceat(y, starts), np.maximum.reduceat(y, starts)
-        w, h = x1 - x0, y1 - y0
-        area = w * h
-        better = area < best_s
-        if not better.any():
-            return
-        mx, my = (x0 + x1) / 2, (y0 + y1) / 2
-        cb, sb = np.cos(-angle), np.sin(-angle)
-        best_a[better] = angle[better]
-        best_s[better] = area[better]
-        best_w[better] = w[better]
-        best_h[better] = h[better]
-        best_cx[better] = (mx * cb - my * sb)[better]
-        best_cy[better] = (mx * sb + my * cb)[better]
-
+    nb = starts.shape[0]
     if nb == 0:
-        return (best_a, best_cx, best_cy, best_w, best_h)
-    for j in range(4):
-        consider(np.full(nb, COARSE_STEP * j))
-    step = COARSE_STEP
-    for _ in range(3):
-        step /= 3.0
-        base = best_a.copy()
-        for j in (-2, -1, 1, 2):
-            consider(base + step * j)
-    return (-best_a, best_cx + 0.5, best_cy + 0.5, best_w, best_h)
+        e = np.zeros(0)
+        return e, e, e, e, e
+    counts = np.diff(np.append(starts, px.shape[0]))
+    x0, x1 = np.minimum.reduceat(px, starts), np.maximum.reduceat(px, starts)
+    y0, y1 = np.minimum.reduceat(py, starts), np.maximum.reduceat(py, starts)
+    angle = np.zeros(nb)
+    w, h = x1 - x0, y1 - y0
+    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+    hard = (w > 0) & (h > 0)
+    if hard.any():
+        sel = np.nonzero(hard)[0]
+        keep = np.repeat(hard, counts)
+        sx, sy, sc = px[keep], py[keep], counts[sel]
+        ss = np.cumsum(sc) - sc
+        owner = np.repeat(np.arange(sel.shape[0]), sc)
+        cand = COARSE_STEP * np.arange(4.0)[:, None] * np.ones(sel.shape[0])
+        x0, x1, y0, y1 = _boxes(sx, sy, ss, owner, cand)
+        area = (x1 - x0) * (y1 - y0)
+        pick = np.argmin(area, axis=0)
+        cols = np.arange(sel.shape[0])
+        best_a, best_s = cand[pick, cols], area[pick, cols]
+        step = COARSE_STEP
+        offsets = np.array([-2.0, -1.0, 1.0, 2.0])[:, None]
+        for _ in range(3):
+            step /= 3.0
+            cand = best_a + step * offsets
+            x0, x1, y0, y1 = _boxes(sx, sy, ss, owner, cand)
+            area = np.concatenate([best_s[None], (x1 - x0) * (y1 - y0)])
+            pick = np.argmin(area, axis=0)  # first minimum: the current best wins ties
+            moved = pick > 0
+            best_a = np.where(moved, cand[np.maximum(pick - 1, 0), cols], best_a)
+            best_s = area[pick, cols]
+        x0, x1, y0, y1 = (v[0] for v in _boxes(sx, sy, ss, owner, best_a[None]))
+        mx, my = (x0 + x1) / 2, (y0 + y1) / 2
+        cb, sb = np.cos(-best_a), np.sin(-best_a)
+        angle[sel], w[sel], h[sel] = best_a, x1 - x0, y1 - y0
+        cx[sel], cy[sel] = mx * cb - my * sb, mx * sb + my * cb
+    return -angle, cx + 0.5, cy + 0.5, w, h
 
 
 def pack_blobs(batch: int, robots: int, slots: int, view: np.ndarray, size: np.ndarray,

@@ -1,0 +1,114 @@
+"""The fast camera agrees with the reference camera (the oracle) on random scenes.
+
+The product promise: over >= 300 seeded random robot views (disks scattered within 1 m, a
+few robots around), >= 98 % of the reference's blobs are matched by source in the fast
+camera's output, with position within 1 pixel and size within 20 %. Categories that are
+harder (partly hidden disks, merged blobs, disks cut by the image border, robot blobs) are
+measured separately and printed (``pytest -s``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from swarmforage.camera import CameraSpec, FastCamera, ReferenceCamera
+from swarmforage.camera.agreement import compare
+from swarmforage.camera.scenes import random_scene
+from swarmforage.camera.vrep_blob import pack_blobs
+
+RES = 128
+PACKED = ("size", "orientation", "x", "y", "width", "height", "colour", "source")
+
+
+def reference_with_categories(spec, scene):
+    """The reference observation plus, per blob slot, its category flags."""
+    ref = ReferenceCamera(spec)
+    batch, robots = scene.poses.shape[:2]
+    rows, views, flags = [], [], []
+    for b in range(batch):
+        for n in range(robots):
+            blobs = ref.view_blobs(scene, b, n)
+            if not blobs:
+                continue
+            rows.append({k: blobs[k] for k in PACKED})
+            views.append(np.full(blobs["size"].shape[0], b * robots + n))
+            x, y = blobs["x"] * RES, blobs["y"] * RES
+            w, h = blobs["width"] * RES, blobs["height"] * RES
+            border = (x - w / 2 < 1) | (x + w / 2 > RES - 1) | (y - h / 2 < 1) | (y + h / 2 > RES - 1)
+            flags.append(np.stack([blobs["n_sources"] > 1, border], axis=-1))
+    cat = {k: np.concatenate([r[k] for r in rows]) for k in PACKED}
+    view = np.concatenate(views)
+    flag = np.concatenate(flags)
+    # pack the category flags exactly like the blobs (same order: largest first)
+    obs = pack_blobs(batch, robots, spec.max_blobs, view, **cat)
+    slot_flags = {}
+    for name, col in (("merged", 0), ("border", 1)):
+        tagged = pack_blobs(batch, robots, spec.max_blobs, view, **{**cat, "colour": flag[:, col].astype(np.int8)})
+        slot_flags[name] = tagged.colour.astype(bool) & tagged.valid
+    return obs, slot_flags
+
+
+def partly_hidden(scene, spec, obs):
+    """Slots holding a disk whose reference pixel count is below its unoccluded count."""
+    runs = FastCamera(spec).runs(scene, occlude=False)
+    robots = scene.poses.shape[1]
+    disk = runs.item >= 0
+    unoccluded: dict[tuple[int, int], float] = {}
+    for v, d, length in zip(runs.view[disk], runs.item[disk], (runs.c1 - runs.c0 + 1)[disk]):
+        unoccluded[(v, d)] = unoccluded.get((v, d), 0) + length
+    slots = list(zip(*np.nonzero(obs.valid & (obs.source >= 0))))
+    seen: dict[tuple[int, int], float] = {}
+    for b, n, k in slots:
+        key = (b * robots + n, obs.source[b, n, k])
+        seen[key] = seen.get(key, 0) + obs.size[b, n, k] * RES * RES
+    out = np.zeros(obs.valid.shape, dtype=bool)
+    for b, n, k in slots:
+        key = (b * robots + n, obs.source[b, n, k])
+        out[b, n, k] = seen[key] < unoccluded.get(key, 0) - 0.5
+    return out
+
+
+@pytest.fixture(scope="module")
+def measured():
+    spec = CameraSpec(max_blobs=64)
+    scene = random_scene(seed=2019, batch=64, robots=5, disks=15)  # 320 views
+    ref, flags = reference_with_categories(spec, scene)
+    fast = FastCamera(spec).observe(scene)
+    flags["partly hidden"] = partly_hidden(scene, spec, ref)
+    flags["robot"] = ref.valid & (ref.source < 0)
+    return spec, scene, ref, fast, flags
+
+
+def test_fast_camera_agrees_with_reference(measured):
+    spec, scene, ref, fast, flags = measured
+    views = scene.poses.shape[0] * scene.poses.shape[1]
+    assert views >= 300
+    overall = compare(ref, fast, RES)
+    print(f"\nall ({views} views): {overall.summary()}")
+    for name, slots in flags.items():
+        part = compare(ref, fast, RES, select=lambda b, n, k, s=slots: bool(s[b, n, k]))
+        print(f"{name}: {part.summary()}")
+        assert part.reference >= 10, f"the scenes should exercise the '{name}' category"
+    assert overall.reference >= 1000
+    assert overall.rate("matched") >= 0.98
+    assert overall.rate("agree") >= 0.98, overall.misses[:20]
+    assert overall.extra <= 0.02 * overall.reference
+
+
+@pytest.mark.parametrize("appearance", ["green", "invisible"])
+def test_agreement_other_appearances(appearance):
+    spec = CameraSpec(max_blobs=64, robot_appearance=appearance)
+    scene = random_scene(seed=7, batch=12)
+    ref = ReferenceCamera(spec).observe(scene)
+    fast = FastCamera(spec).observe(scene)
+    result = compare(ref, fast, RES)
+    assert result.rate("agree") >= 0.98, result.misses[:20]
+    assert result.rate("colour_ok") >= 0.98
+
+
+def test_agreement_tilted_higher_camera():
+    spec = CameraSpec(max_blobs=64, tilt_deg=12.0, height=0.035)
+    scene = random_scene(seed=8, batch=12)
+    result = compare(ReferenceCamera(spec).observe(scene), FastCamera(spec).observe(scene), RES)
+    assert result.rate("agree") >= 0.98, result.misses[:20]
