@@ -39,7 +39,7 @@ _trial_option = click.option(
     help="which of the recording's trials (0 = the first recorded)")
 
 
-@click.command()
+@click.command(short_help="Write an HTML replay of a recorded trial.")
 @_recording_argument
 @click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
               help="HTML file to write [default: RECORDING with .html]")
@@ -55,7 +55,7 @@ def replay(recording: Path, output: Path | None, trial: int, every: int) -> None
     click.echo(f"wrote {output}")
 
 
-@click.command()
+@click.command(short_help="Render a recorded trial as MP4 or GIF.")
 @_recording_argument
 @click.option("-o", "--output", required=True,
               type=click.Path(dir_okay=False, path_type=Path),
@@ -98,7 +98,7 @@ def animate(recording: Path, output: Path, trial: int, fps: float, speed: float,
     click.echo(f"wrote {output}")
 
 
-@click.command()
+@click.command(short_help="Run one trial live in a window.")
 @click.argument("scenario")
 @click.option("--round", "round_number", default=1, show_default=True,
               type=click.IntRange(min=1), help="round (initial poses), 1-based")
