@@ -7,7 +7,8 @@ import pytest
 
 from swarmforage import experiment
 from swarmforage.errors import ConfigError
-from swarmforage.experiment import plan, resolve, run_experiment
+from swarmforage.experiment import plan, rerun, resolve, run_experiment
+from swarmforage.recording import Recording, RecordRequest
 from swarmforage.rng import trial_seeds
 from swarmforage.scenario import scenario_from_dict
 
@@ -102,3 +103,18 @@ def test_progress_bar_ends_at_every_trial(tmp_path, capsys):
     _run(tmp_path, workers=2, progress=True)
     err = capsys.readouterr().err
     assert "100%" in err and "6/6 trials" in err
+
+
+def test_recordings_of_the_asked_trials_and_rerun_makes_them_again(reference, tmp_path):
+    res = _run(tmp_path / "rec", record=RecordRequest.parse("1-2", every=2))
+    _same(reference, res)  # recording changes no number
+    files = sorted((tmp_path / "rec" / "recordings").glob("*.npz"))
+    assert [f.name for f in files] == ["dense-r1-t0-2.npz", "dense-r2-t0-2.npz"]
+    rec = Recording.load(files[1])
+    assert rec.meta["trials"] == [1, 2] and rec.meta["round"] == 2
+    seeds = res.trials.query("round == 2 and trial >= 1")["seed"].tolist()
+    assert rec.seeds.tolist() == seeds
+    assert rec.poses.shape[:2] == (2, 30)  # 3 s / 50 ms, every 2nd step
+    again = rerun(tmp_path / "rec", tmp_path / "again", workers=1, figures=False)
+    assert again.manifest["plan"] == res.manifest["plan"]
+    assert len(list((tmp_path / "again" / "recordings").glob("*.npz"))) == 2

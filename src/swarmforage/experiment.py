@@ -30,6 +30,7 @@ from rich.progress import (BarColumn, Progress, TaskProgressColumn, TextColumn,
 from . import __version__
 from .errors import ConfigError
 from .metrics import trial_frame
+from .recording import RecordRequest, RecordSpec
 from .results import BatchResult
 from .rng import trial_seeds
 from .scenario import Scenario, load_scenario, scenario_from_dict
@@ -55,6 +56,7 @@ class Batch:
     round_number: int
     trials: range
     seeds: np.ndarray
+    record: RecordSpec | None = None
 
     @property
     def key(self) -> str:
@@ -91,8 +93,9 @@ def resolve(scenario: ScenarioLike, *, trials: int | None = None,
         raise err.with_source(f"--{option}" if option in given else scenario.name) from None
 
 
-def plan(scenarios: Sequence[Scenario]) -> list[Batch]:
-    """Every batch of a run of resolved scenarios, in run order (scenario, round, trials)."""
+def plan(scenarios: Sequence[Scenario], record: RecordRequest | None = None) -> list[Batch]:
+    """Every batch of a run of resolved scenarios, in run order (scenario, round, trials),
+    each with the :class:`RecordSpec` of the trials ``record`` asks for."""
     names = [s.name for s in scenarios]
     if len(set(map(slug, names))) != len(names):
         raise ConfigError("name", f"scenario names {names} must differ within one run",
@@ -102,8 +105,9 @@ def plan(scenarios: Sequence[Scenario]) -> list[Batch]:
         for r in sc.round_numbers:
             for start in range(0, sc.run.trials, MAX_BATCH):
                 trials = range(start, min(start + MAX_BATCH, sc.run.trials))
-                batches.append(Batch(sc, r, trials, trial_seeds(sc.run.seed, sc.name, r,
-                                                                trials)))
+                seeds = trial_seeds(sc.run.seed, sc.name, r, trials)
+                spec = None if record is None else record.spec_for(list(trials))
+                batches.append(Batch(sc, r, trials, seeds, spec))
     return batches
 
 
@@ -111,22 +115,40 @@ def simulate_batch(batch: Batch, progress: Callable[[int], None] | None = None) 
     """Run one batch to the end of its trials on the core."""
     from .engine import Simulation  # the engine (and camera) load only when simulating
     sim = Simulation(batch.scenario, batch.round_number, batch.seeds,
-                     trial_ids=list(batch.trials))
+                     trial_ids=list(batch.trials), record=batch.record)
     return sim.run(progress=progress)
 
 
-def manifest(scenarios: Sequence[Scenario], batches: Sequence[Batch]) -> dict:
-    """The manifest of a run: ``plan`` (the resolved scenarios, enough to re-make the run),
-    every trial's seed, and where and when it ran."""
+def manifest(scenarios: Sequence[Scenario], batches: Sequence[Batch],
+             record: RecordRequest | None = None) -> dict:
+    """The manifest of a run: ``plan`` (the resolved scenarios and what is recorded, enough
+    to re-make the run), every trial's seed, and where and when it ran."""
     return {
         "format": 1, "package": "swarmforage", "version": __version__, "status": "running",
         "started": _now(), "finished": None,
         "host": {"name": socket.gethostname(), "platform": platform.platform(),
                  "python": platform.python_version(), "numpy": np.__version__,
                  "cpus": os.cpu_count()},
-        "plan": {"seed": scenarios[0].run.seed, "scenarios": [s.to_dict() for s in scenarios]},
+        "plan": {"seed": scenarios[0].run.seed, "scenarios": [s.to_dict() for s in scenarios],
+                 "record": _record_to_plan(record)},
         "trial_seeds": _trial_seeds(batches),
     }
+
+
+def _record_to_plan(record: RecordRequest | None) -> dict | None:
+    """JSON form of a record request (``trials`` None: all)."""
+    if record is None:
+        return None
+    return {"trials": None if record.trials is None else sorted(record.trials),
+            "every": record.every}
+
+
+def _record_from_plan(data: dict | None) -> RecordRequest | None:
+    """The inverse of :func:`_record_to_plan`."""
+    if data is None:
+        return None
+    trials = data["trials"]
+    return RecordRequest(None if trials is None else frozenset(trials), data["every"])
 
 
 def _trial_seeds(batches: Sequence[Batch]) -> dict[str, dict[str, list[int]]]:
@@ -145,7 +167,8 @@ def run_experiment(scenarios: ScenarioLike | Sequence[ScenarioLike], out: str | 
                    trials: int | None = None, rounds: Sequence[int] | None = None,
                    seed: int | None = None, duration: float | None = None, workers: int = 2,
                    resume: bool = False, overwrite: bool = False, csv: bool = False,
-                   figures: bool = True, progress: bool = False) -> Results:
+                   figures: bool = True, record: RecordRequest | None = None,
+                   progress: bool = False) -> Results:
     """Run every round x trial of ``scenarios`` (objects, files or built-in names) into the
     results folder ``out``, then write its tables, summary and figures.
 
@@ -155,7 +178,8 @@ def run_experiment(scenarios: ScenarioLike | Sequence[ScenarioLike], out: str | 
     ``overwrite`` deletes a previous run first; without either, a folder holding results is
     refused (:class:`~swarmforage.storage.ResultsDirError`). ``csv`` adds CSV copies of the
     tables; ``figures=False`` skips drawing (``swarmforage report`` draws them later).
-    ``progress`` shows a progress bar on stderr. Everything is validated before anything
+    ``record`` saves step-by-step recordings of the trials it names (``recordings/``, for
+    ``swarmforage replay``). ``progress`` shows a progress bar on stderr. Everything is validated before anything
     is written.
     """
     if isinstance(scenarios, (Scenario, str, Path)):
@@ -168,8 +192,8 @@ def run_experiment(scenarios: ScenarioLike | Sequence[ScenarioLike], out: str | 
     if workers < 1:
         raise ConfigError("workers", f"{workers} is out of range", allowed="1 <= value",
                           source="--workers")
-    batches = plan(resolved)
-    folder = ResultsDir.create(out, manifest(resolved, batches), resume=resume,
+    batches = plan(resolved, record)
+    folder = ResultsDir.create(out, manifest(resolved, batches, record), resume=resume,
                                overwrite=overwrite)
     todo = [b for b in batches if not folder.has_batch(b.key)]
     _execute(todo, folder, workers, _ProgressBar(batches, todo, enabled=progress))
@@ -195,7 +219,9 @@ def rerun(results_dir: str | Path, out: str | Path, **options) -> Results:
     """Re-make a saved run from its manifest into ``out`` (same scenarios, seeds, settings):
     every number comes out identical. Keyword arguments as :func:`run_experiment`."""
     folder = ResultsDir.open(results_dir)
-    return run_experiment(list(folder.scenarios.values()), out, **options)
+    return run_experiment(list(folder.scenarios.values()), out,
+                          record=_record_from_plan(folder.manifest["plan"]["record"]),
+                          **options)
 
 
 # -- execution ---------------------------------------------------------------------------
@@ -204,7 +230,7 @@ def _execute(todo: list[Batch], folder: ResultsDir, workers: int,
     """Simulate the batches ``todo`` and save each as it finishes."""
     def save(batch: Batch, result: BatchResult) -> None:
         folder.write_batch(batch.key, trial_frame(result, batch.scenario),
-                           result.counts_frame())
+                           result.counts_frame(), result.recording)
         bar.finished(batch)
 
     workers = min(workers, len(todo))

@@ -5,6 +5,7 @@ Layout::
     manifest.json          what was run: version, resolved scenarios, seeds, times, host;
                            "status" is "running" until every trial is saved
     batches/*.parquet      one trials and one counts file per finished batch (resume unit)
+    recordings/*.npz       step-by-step recordings of the trials asked for (``--record``)
     trials.parquet         one row per trial (written when the run completes)
     counts.parquet         collected-count time series, one row per trial and time step
     trials.csv, counts.csv the same as CSV, on request
@@ -29,12 +30,13 @@ from typing import Any
 
 import pandas as pd
 
+from .recording import Recording
 from .scenario import Scenario, scenario_from_dict
 
 MANIFEST = "manifest.json"
 BATCHES = "batches"
+RECORDINGS = "recordings"
 TABLES = ("trials", "counts")
-_TMP_PREFIX = ".tmp-"
 
 
 class ResultsDirError(Exception):
@@ -50,7 +52,8 @@ def write_atomic(path: Path, write: Callable[[Path], Any]) -> Path:
     """Call ``write(tmp)`` on a hidden temporary file next to ``path``, then rename it to
     ``path``: readers see the old file or the whole new one, never half of it."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f"{_TMP_PREFIX}{path.name}.")
+    # Hidden, named like Recording.save's: a results folder holds no other hidden files.
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
     os.close(fd)
     try:
         write(Path(tmp))
@@ -153,8 +156,8 @@ class ResultsDir:
         return cls(path, json.loads((path / MANIFEST).read_text()))
 
     def remove_temporary_files(self) -> None:
-        """Delete temporary files a killed run left behind (they never count as results)."""
-        for tmp in self.path.rglob(f"{_TMP_PREFIX}*"):
+        """Delete the temporary (hidden) files a killed run left behind."""
+        for tmp in self.path.rglob(".*"):
             tmp.unlink()
 
     # -- batches ----------------------------------------------------------------------------
@@ -165,8 +168,13 @@ class ResultsDir:
         """Whether batch ``key`` finished (its trials file, written last, exists)."""
         return self.batch_path(key, "trials").exists()
 
-    def write_batch(self, key: str, trials: pd.DataFrame, counts: pd.DataFrame) -> None:
-        """Save one finished batch; the trials file goes last and marks it finished."""
+    def write_batch(self, key: str, trials: pd.DataFrame, counts: pd.DataFrame,
+                    recording: Recording | None = None) -> None:
+        """Save one finished batch (and its recording, as ``recordings/KEY.npz``); the
+        trials file goes last and marks it finished."""
+        if recording is not None:
+            (self.path / RECORDINGS).mkdir(exist_ok=True)
+            recording.save(self.path / RECORDINGS / f"{key}.npz")
         write_parquet(self.batch_path(key, "counts"), counts)
         write_parquet(self.batch_path(key, "trials"), trials)
 
