@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pytest
-from matplotlib.collections import PathCollection
+from matplotlib.collections import PatchCollection, PathCollection
 from matplotlib.patches import Circle
 
 from swarmforage import figures
@@ -92,9 +92,8 @@ def test_initial_poses_draws_the_robots_where_the_scenario_puts_them(results):
     panels = [ax for ax in fig.axes if ax.get_visible()]
     assert [ax.get_title() for ax in panels] == [f"round {r}" for r in range(1, 5)]
     for r, ax in enumerate(panels, start=1):
-        circles = [p for p in ax.patches if isinstance(p, Circle)]
-        robots = [c.center for c in circles if c.radius == sc.robots.radius]
-        disks = [c for c in circles if c.radius == sc.disks.radius]
+        robots = [p.center for p in ax.patches if isinstance(p, Circle)]
         np.testing.assert_allclose(robots, sc.initial_poses(r - 1)[:, :2])
-        assert len(disks) == 40
+        disks = [c for c in ax.collections if isinstance(c, PatchCollection)]
+        assert len(disks) == 1 and len(disks[0].get_paths()) == 40
         assert ax.get_xlabel() == "x [m]" and ax.get_aspect() == 1.0

@@ -16,6 +16,7 @@ matplotlib.use("Agg")  # files only; never needs a display
 
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
+from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Rectangle  # noqa: E402
@@ -145,8 +146,8 @@ def initial_poses(scenario: Scenario) -> Figure:
         ax.add_patch(Rectangle((-half - wall, -half - wall), 2 * (half + wall),
                                2 * (half + wall), color="0.45"))
         ax.add_patch(Rectangle((-half, -half), 2 * half, 2 * half, color="0.97"))
-        for x, y in disks:
-            ax.add_patch(Circle((x, y), scenario.disks.radius, color=_DISK_GREEN, alpha=0.55))
+        ax.add_collection(PatchCollection([Circle(xy, scenario.disks.radius) for xy in disks],
+                                          color=_DISK_GREEN, alpha=0.55, lw=0))
         poses = scenario.initial_poses(r - 1)
         for i, (x, y, heading) in enumerate(poses):
             ax.add_patch(Circle((x, y), scenario.robots.radius, facecolor=_ROBOT,
