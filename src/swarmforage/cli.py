@@ -1,0 +1,297 @@
+"""The ``swarmforage`` command: a thin layer over the Python API (experiment, report).
+
+Every problem a user can fix (a bad scenario value, a results folder in the way) is one line
+on stderr and exit status 2, before anything is written.
+"""
+
+from __future__ import annotations
+
+import functools
+import inspect
+import json
+import shutil
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import click
+from rich.console import Console
+from rich.table import Table
+from rich.text import Text
+
+from . import __version__, experiment
+from .builtin import builtin_names, builtin_path
+from .errors import ConfigError
+from .recording import RecordRequest
+from .storage import Results, ResultsDirError, load_results, slug
+from .viewer.cli import COMMANDS as VIEWER_COMMANDS
+
+_CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
+
+
+def _fail(message: str, status: int) -> None:
+    click.echo(f"error: {message}", err=True)
+    sys.exit(status)
+
+
+def _user_errors(command: Callable) -> Callable:
+    """Turn the errors a user can fix into one line on stderr and exit status 2."""
+    @functools.wraps(command)
+    def wrapper(*args, **kwargs):
+        try:
+            return command(*args, **kwargs)
+        except (ConfigError, ResultsDirError) as err:
+            _fail(str(err), 2)
+        except KeyboardInterrupt:
+            _fail("interrupted; finished batches are saved: run the same command with "
+                  "--resume to finish", 130)
+    return wrapper
+
+
+def _rounds(ctx: click.Context, param: click.Parameter, text: str | None):
+    """``1,3`` or ``2-4`` -> (1, 3) or (2, 3, 4)."""
+    if text is None:
+        return None
+    out: list[int] = []
+    try:
+        for part in text.split(","):
+            first, _, last = part.partition("-")
+            out += range(int(first), int(last or first) + 1)
+    except ValueError:
+        raise click.BadParameter(f"{text!r}: give round numbers like 2 or 1,3 or 1-4") from None
+    return tuple(out)
+
+
+_WORKERS = click.option("--workers", type=int, default=2, show_default=True,
+                        help="Processes that run batches in parallel (1: no pool).")
+_JSON = click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON "
+                     "(per scenario and round: every trial's value, mean, std, 68 % ranges) "
+                     "instead of tables.")
+
+
+def _run_options(command: Callable) -> Callable:
+    """The options ``run`` and ``reproduce`` share."""
+    for decorator in reversed([
+        click.option("--trials", type=int, help="Trials per round (default: the scenario's "
+                     "run.trials; the paper ran 10)."),
+        click.option("--seed", type=int, help="Master seed every trial seed derives from "
+                     "(default: the scenario's run.seed). Same seed, same numbers."),
+        click.option("--duration", type=float, help="Simulated seconds per trial (default: "
+                     "the scenario's run.duration). Shorter trials read the foraging total "
+                     "at their end."),
+        _WORKERS,
+        click.option("--resume", is_flag=True, help="Finish (or reuse) the run already in "
+                     "--out; only its unfinished batches are simulated."),
+        click.option("--overwrite", is_flag=True, help="Delete the run already in --out "
+                     "and start again."),
+        click.option("--csv", is_flag=True, help="Also write trials.csv and counts.csv."),
+        click.option("--no-figures", is_flag=True, help="Skip drawing the figures "
+                     "(`swarmforage report DIR` draws them later)."),
+        click.option("--record", default="none", show_default=True,
+                     help="Trials to record step by step into recordings/ (for `swarmforage "
+                     "replay` and `animate`): none, all, first-per-round, or trial numbers "
+                     "like 0,3 or 0-2."),
+        click.option("--record-every", type=int, default=1, show_default=True,
+                     help="Keep every N-th step in recordings."),
+        _JSON,
+    ]):
+        command = decorator(command)
+    return command
+
+
+def _show(results: Results, as_json: bool) -> None:
+    """The run's summary on stdout: JSON, or tables and where the files are."""
+    from .report import print_summary, summary
+    data = summary(results)
+    if as_json:
+        click.echo(json.dumps(data, indent=2))
+        return
+    console = Console()
+    print_summary(data, console)
+    console.print(f"Results, summary.md and figures in [bold]{results.path}[/]")
+
+
+@click.group(context_settings=_CONTEXT)
+@click.version_option(__version__, prog_name="swarmforage")
+def main() -> None:
+    """Simulate e-puck swarms foraging and aggregating (Loma Marconi 2019).
+
+    Start with `swarmforage reproduce` (the paper's study), `swarmforage scenarios list`
+    and `swarmforage run SCENARIO`.
+    """
+
+
+@main.command()
+@click.option("--out", type=click.Path(path_type=Path), default=experiment.PAPER_OUT,
+              show_default=True, help="Results folder of the run.")
+@_run_options
+@_user_errors
+def reproduce(out: Path, trials, seed, duration, workers, resume, overwrite, csv, no_figures,
+              record, record_every, as_json) -> None:
+    """Reproduce the paper's study: both scenarios, 4 rounds x 10 trials.
+
+    Scenario 1 (paper-1robot): one robot forages for 60 s. Scenario 2 (paper-5robots): five
+    robots forage for 60 s, then aggregate until 120 s. Writes the manifest, per-trial
+    Parquet tables, the collection time series, summary.md and the figures into --out, and
+    prints the per-round summary.
+    """
+    _show(experiment.reproduce(out, trials=trials, seed=seed, duration=duration,
+                               workers=workers, resume=resume, overwrite=overwrite, csv=csv,
+                               figures=not no_figures,
+                               record=RecordRequest.parse(record, record_every),
+                               progress=True), as_json)
+
+
+@main.command()
+@click.argument("scenario")
+@click.option("--rounds", callback=_rounds, help="Rounds to run, e.g. 2, 1,3 or 1-4 "
+              "(default: all).")
+@click.option("--out", type=click.Path(path_type=Path),
+              help="Results folder (default: results/<scenario name>).")
+@_run_options
+@_user_errors
+def run(scenario: str, rounds, out: Path | None, trials, seed, duration, workers, resume,
+        overwrite, csv, no_figures, record, record_every, as_json) -> None:
+    """Run SCENARIO: a scenario TOML file or a built-in name (see `scenarios list`).
+
+    Every round x trial runs and is saved as in `reproduce`.
+    """
+    resolved = experiment.resolve(scenario, trials=trials, rounds=rounds, seed=seed,
+                                  duration=duration)
+    out = out or Path("results") / slug(resolved.name)
+    _show(experiment.run_experiment(resolved, out, workers=workers, resume=resume,
+                                    overwrite=overwrite, csv=csv, figures=not no_figures,
+                                    record=RecordRequest.parse(record, record_every),
+                                    progress=True), as_json)
+
+
+@main.command()
+@click.argument("results_dir", type=click.Path(path_type=Path))
+@click.option("--out", type=click.Path(path_type=Path), required=True,
+              help="New results folder for the re-made run.")
+@_WORKERS
+@_JSON
+@_user_errors
+def rerun(results_dir: Path, out: Path, workers: int, as_json: bool) -> None:
+    """Re-make the run saved in RESULTS_DIR from its manifest into --out.
+
+    Same scenarios, seeds and settings: every number comes out identical.
+    """
+    _show(experiment.rerun(results_dir, out, workers=workers, progress=True), as_json)
+
+
+@main.command()
+@click.argument("results_dir", type=click.Path(path_type=Path))
+@_JSON
+@_user_errors
+def report(results_dir: Path, as_json: bool) -> None:
+    """Re-make summary.md, summary.json and the figures from the results in RESULTS_DIR."""
+    from .report import write_report
+    results = load_results(results_dir)
+    write_report(results)
+    _show(results, as_json)
+
+
+# -- scenarios ---------------------------------------------------------------------------
+@main.group(context_settings=_CONTEXT)
+def scenarios() -> None:
+    """List, show, copy the built-in scenarios, and document the scenario file format."""
+
+
+@scenarios.command("list")
+def scenarios_list() -> None:
+    """The built-in scenarios, with what each is for."""
+    from .scenario import load_scenario
+    rows = []
+    for name in builtin_names():
+        sc = load_scenario(name)
+        rows.append((name, str(sc.robots.count), str(len(sc.round_numbers)),
+                     f"{sc.run.duration:g}", sc.description))
+    _print_table(("Name", "Robots", "Rounds", "Duration [s]", "Description"), rows)
+    click.echo("Copy one to edit it: swarmforage scenarios copy NAME FILE")
+
+
+def _builtin(name: str) -> Path:
+    if name not in builtin_names():
+        raise ConfigError("scenario", f"{name!r} is not a built-in scenario",
+                          allowed=", ".join(builtin_names()))
+    return builtin_path(name)
+
+
+@scenarios.command("show")
+@click.argument("name")
+@_user_errors
+def scenarios_show(name: str) -> None:
+    """Print the TOML file of built-in scenario NAME."""
+    click.echo(_builtin(name).read_text(), nl=False)
+
+
+@scenarios.command("copy")
+@click.argument("name")
+@click.argument("file", type=click.Path(path_type=Path))
+@click.option("--force", is_flag=True, help="Replace FILE if it exists.")
+@_user_errors
+def scenarios_copy(name: str, file: Path, force: bool) -> None:
+    """Copy built-in scenario NAME to FILE, to edit and run it."""
+    source = _builtin(name)
+    if file.exists() and not force:
+        _fail(f"{file} exists: add --force to replace it, or choose another FILE", 2)
+    shutil.copyfile(source, file)
+    click.echo(f"Wrote {file}. Edit it, then: swarmforage run {file}")
+
+
+@scenarios.command("schema")
+@click.option("--markdown", is_flag=True, help="As a Markdown table (as in the README).")
+def scenarios_schema(markdown: bool) -> None:
+    """Every key of a scenario file: default, unit and allowed values, meaning, source."""
+    from .report import markdown_table
+    from .scenario import Scenario
+    from .schema import describe
+    rows = describe(Scenario)
+    if markdown:
+        click.echo(markdown_table(("Key", "Default", "Unit / allowed", "Meaning", "Source"),
+                                  [(f"`{k}`", f"`{d}`", *rest) for k, d, *rest in rows]))
+    else:
+        _print_keys(rows)
+
+
+def _print_keys(rows, prefix: str = "") -> None:
+    """Documented keys as a list that reads well in any terminal width."""
+    for key, default, allowed, meaning, source in rows:
+        click.echo(click.style(prefix + key, bold=True) + f" = {default}"
+                   + (f"   [{allowed}]" if allowed else ""))
+        click.echo(f"    {meaning}" + (f" (source: {source})" if source else ""))
+
+
+def _print_table(header, rows) -> None:
+    table = Table(*header)
+    for row in rows:
+        table.add_row(*map(Text, row))
+    Console().print(table)
+
+
+# -- controllers -------------------------------------------------------------------------
+@main.command()
+@click.argument("name", required=False)
+@_user_errors
+def controllers(name: str | None) -> None:
+    """The registered controllers (or controller NAME): help text and options.
+
+    Options go in a scenario's [controller.options] table.
+    """
+    from .controllers import controller_names, get_controller
+    from .schema import describe
+    for n in [name] if name else controller_names():
+        cls = get_controller(n)
+        doc = inspect.getdoc(cls) or ""
+        click.echo(click.style(n, bold=True) + f": {doc}\n")
+        _print_keys(describe(cls.Options), prefix="controller.options.")
+        click.echo()
+
+
+for _command in VIEWER_COMMANDS:  # replay, animate, watch: recordings and live trials
+    main.add_command(_command)
+
+
+if __name__ == "__main__":
+    main()
