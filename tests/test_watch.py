@@ -48,6 +48,15 @@ def test_display_problem_names_the_missing_display(no_display):
     assert "DISPLAY" in live.display_problem()
 
 
+def test_a_display_no_backend_can_reach_is_reported_too(monkeypatch):
+    monkeypatch.setattr(live.sys, "platform", "linux")
+    monkeypatch.setenv("DISPLAY", ":987")  # no X server there
+    result = CliRunner().invoke(watch, ["paper-1robot"])
+    assert result.exit_code == 1
+    assert "no interactive matplotlib backend" in result.output
+    assert "swarmforage replay" in result.output
+
+
 def _recorded(scenario) -> TrialFrames:
     rec = Simulation(scenario, seeds=[SEED], record=RecordSpec()).run().recording
     return TrialFrames.from_recording(rec)

@@ -25,7 +25,8 @@ from .mplview import ArenaView
 #: Speed-ups the faster/slower keys step through [simulated s per wall s].
 SPEEDS = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0)
 #: Interactive backends tried in order when the default one is not interactive.
-_BACKENDS = ("QtAgg", "TkAgg", "GTK4Agg", "GTK3Agg", "WXAgg", "MacOSX")
+_BACKENDS = ("QtAgg", "TkAgg", "GTK4Agg", "GTK3Agg", "WXAgg") + (
+    ("MacOSX",) if sys.platform == "darwin" else ())
 #: At most this many steps per redraw, so a slow machine slows down instead of freezing.
 _MAX_STEPS_PER_TICK = 400
 KEYS_HELP = ("space pause  \N{RIGHTWARDS ARROW} step  +/- faster/slower  s sensors  "
@@ -133,18 +134,20 @@ def display_problem() -> str | None:
     import matplotlib
     from matplotlib import pyplot
     from matplotlib.backends import BackendFilter, backend_registry
-    interactive = set(backend_registry.list_builtin(BackendFilter.INTERACTIVE))
-    current = matplotlib.get_backend()
-    for name in (current, *_BACKENDS):
-        if name.lower() not in {b.lower() for b in interactive}:
+    interactive = {b.lower() for b in backend_registry.list_builtin(BackendFilter.INTERACTIVE)}
+    failures = []
+    for name in (matplotlib.get_backend(), *_BACKENDS):
+        if name.lower() not in interactive:
             continue
         try:
             pyplot.switch_backend(name)
-        except (ImportError, RuntimeError):
+        except (ImportError, RuntimeError) as err:
+            failures.append(f"{name}: {str(err).split(':')[0]}")  # first clause
             continue
         return None
-    return ("no interactive matplotlib backend can be loaded (install Tk for Python, or "
-            "PyQt6 / PySide6)")
+    reasons = f" ({'; '.join(failures)})" if failures else ""
+    return ("no interactive matplotlib backend can open a window here" + reasons +
+            "; a desktop session needs Tk for Python, PyQt6 or PySide6")
 
 
 def watch(scenario: Scenario, round_number: int, seed: int, *, robot: int = 0,
