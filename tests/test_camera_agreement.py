@@ -94,6 +94,9 @@ def test_fast_camera_agrees_with_reference(measured):
     assert overall.rate("matched") >= 0.98
     assert overall.rate("agree") >= 0.98, overall.misses[:20]
     assert overall.extra <= 0.02 * overall.reference
+    # regression guard: the measured figure is 100 % (deterministic, seeded); dropping e.g.
+    # the decal clip of robot parts still passes 98 % but not this
+    assert overall.rate("agree") >= 0.995, overall.misses[:20]
 
 
 @pytest.mark.parametrize("appearance", ["green", "invisible"])

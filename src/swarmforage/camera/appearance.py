@@ -19,6 +19,12 @@ The saturated parts (what can pass the "keep saturated colours" filter)
     hide them, while V-REP shows them through the translucent shell; moving their visible
     faces onto the body's side planes keeps them visible under the opaque-body rule.
 
+    Parts are *decals* of their body: a part is drawn only where the pixel's ray, extended,
+    would meet the body's cylinder, i.e. inside the body's outline as the camera sees it.
+    (A flat part on a tangent plane stands up to 5 mm proud of the curved body at its
+    edges and would otherwise poke out of the body's silhouette, which a real e-puck's
+    wheels, inside the footprint, never do.)
+
     - 8 ring LEDs, pure red (decoded emission (1, 0, 0); reference notes: "9 LEDs glow pure
       red"), at azimuths ``k * 45 deg`` (the e-puck's LED0..LED7 ring, datasheet layout),
       centred :data:`LED_RING_HEIGHT` above the floor, each a :data:`LED_SIZE` square. The

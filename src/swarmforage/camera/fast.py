@@ -16,14 +16,16 @@ between two rows is invisible, as under OpenGL's rasterisation), and robot parts
 away, behind the camera or off-image.
 
 Vectorised over trials, robots and objects: no Python loop over any of them (the only loops
-are over the 2 tangent rays / 2 circle roots in the shadow test and the 16 angles of
-V-REP's rectangle search).
+are over the 2 tangent rays / 2 circle roots in the shadow test and the 4 stages of
+V-REP's rectangle search). Cost, measured by ``benchmarks/bench_camera.py``: about 11 ms of
+CPU per step for 40 trials x 5 robots x 40 disks, 1.7 ms for one trial.
 
-Where it is not pixel-exact (measured against ``ReferenceCamera``, see the tests):
-the non-saturated wheel faces, which stick out of the body's silhouette by up to 5 mm, do
-not hide floor disks here (they do in the reference); a body closer to the camera than the
-near plane still occludes here; with the camera above the bodies' tops the 2-D shadow rule
-over-occludes.
+Where it is not pixel-exact (measured against ``ReferenceCamera``, see the tests: 100 %
+of 1467 reference blobs agree on the test scenes): only robot *bodies* occlude here, so the
+non-saturated wheel faces (tyre, white disc), which stand up to 5 mm proud of the body's
+side, do not hide the few floor-disk pixels lying in that gap under a neighbour's side
+(they do in the reference; 2 of ~8300 blobs checked differed by a few pixels); and with the
+camera above the bodies' tops (not the e-puck's case) the 2-D shadow rule over-occludes.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ from __future__ import annotations
 import numpy as np
 
 from .appearance import BODY_HEIGHT, WHEEL_RADIUS, saturated_parts
-from .geometry import Intrinsics, camera_frames
+from .geometry import CameraFrames, Intrinsics, camera_frames
 from .runs import Runs, blobs_from_runs
 from .scanline import (RowSegments, floor_disk_rows, part_rows, piece_columns,
                        shadow_intervals, visible_pieces)
@@ -77,7 +79,8 @@ class FastCamera:
                                    scene.robot_radius, intr))
         return RowSegments.concat(parts)
 
-    def _robots_in_view(self, fr, poses: np.ndarray, radius: float) -> np.ndarray:
+    def _robots_in_view(self, fr: CameraFrames, poses: np.ndarray, radius: float
+                        ) -> np.ndarray:
         """``(V, N)``: may robot ``k`` appear in view ``v`` at all? (Its bounding prism,
         reach ``radius + WHEEL_RADIUS`` around the axis, height ``BODY_HEIGHT``, projects
         into the image and is not wholly nearer than the near plane; never itself.)"""
@@ -166,8 +169,8 @@ def _may_occlude(seg: RowSegments, centres: np.ndarray, radius: float) -> np.nda
     """
     e0 = seg.q0 + seg.lam0[:, None] * seg.qw
     e1 = seg.q0 + seg.lam1[:, None] * seg.qw
-    n0 = np.hypot(e0[:, 0], e0[:, 1])
-    n1 = np.hypot(e1[:, 0], e1[:, 1])
+    n0 = np.maximum(np.hypot(e0[:, 0], e0[:, 1]), 1e-12)
+    n1 = np.maximum(np.hypot(e1[:, 0], e1[:, 1]), 1e-12)
     mid = e0 / n0[:, None] + e1 / n1[:, None]  # bisector of the two end bearings
     seg_half = np.arctan2(np.abs(e0[:, 0] * e1[:, 1] - e0[:, 1] * e1[:, 0]),
                           e0[:, 0] * e1[:, 0] + e0[:, 1] * e1[:, 1]) / 2

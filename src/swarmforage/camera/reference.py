@@ -6,8 +6,10 @@ Slow and exact, it is the oracle the fast camera is tested against. For every vi
    nearest surface whose projection contains the pixel's centre; depth along the optical
    axis, clipped to ``[near, far]``, is the z-buffer);
 2. intersects the floor, the flat disks (circles at ``disk_height``), every other robot's
-   body (opaque cylinder, side and top), its wheel faces (mint tyre annulus, white disc)
-   and its saturated parts (``appearance``), nearest wins;
+   body (opaque cylinder, side and top; a body nearer than the near plane is treated as
+   solid and blocks the ray there, where OpenGL would show the clipped shell's inside), its
+   wheel faces (mint tyre annulus, white disc) and its saturated parts (``appearance``;
+   both drawn as decals inside the body's outline), nearest wins;
 3. quantises to 8-bit RGB (what V-REP's OpenGL framebuffer holds), applies the
    keep-saturated-colours filter and V-REP's blob detection (``vrep_blob``), labelling
    8-connected components with ``scipy.ndimage.label``;

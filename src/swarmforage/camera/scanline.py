@@ -13,7 +13,8 @@ row by row, with no pixel loop:
   perspective image of the disk's outline (a conic), rasterised on pixel centres;
 - a part of a robot (rectangle on a vertical tangent plane of its body, see
   ``appearance``): the row plane meets the tangent plane in a line; clipping it by the
-  rectangle's four sides gives the segment.
+  rectangle's four sides, the near/far planes and the body's outline (the wedge between
+  the camera's two tangent rays to the body: parts are decals) gives the segment.
 
 Each row segment is parametrised by ``lam`` (lateral offset [m] for floor rows, position
 along the tangent [m] for parts) with
@@ -40,6 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .appearance import PartSet
 from .geometry import Intrinsics, pixel_span, row_offsets
 
 
@@ -155,7 +157,8 @@ def floor_disk_rows(origin: np.ndarray, forward: np.ndarray, right: np.ndarray,
 
 def part_rows(origin: np.ndarray, right: np.ndarray, axis: np.ndarray, up: np.ndarray,
               robots: np.ndarray, views: np.ndarray, trials: np.ndarray,
-              owners: np.ndarray, part_index: np.ndarray, parts, part_colours: np.ndarray,
+              owners: np.ndarray, part_index: np.ndarray, parts: PartSet,
+              part_colours: np.ndarray,
               body_radius: float, intr: Intrinsics) -> RowSegments:
     """Row segments of robots' saturated parts (rectangles on their body's tangent planes).
 

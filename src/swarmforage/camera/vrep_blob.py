@@ -44,6 +44,12 @@ Consequences worth knowing
       always give 0, as the paper says. Disks cut by the image border (~3 % of those) or
       merged with another blob can give non-zero values; see ``CameraSpec.orientation_rule``.
 
+Precision and order
+    V-REP 3.x computes in single precision, we use double; only exact ties in the
+    rectangle search could resolve differently (none seen). V-REP lists blobs in label
+    order (raster order of their first pixel); ``BlobObservation`` lists them largest first
+    (``ReferenceCamera.view_blobs`` keeps V-REP's order).
+
 Reading a blob's colour (appendix lines 36-42)
     ``sim.getVisionSensorImage(cam, res*x, res*y, 1, 1)``: V-REP converts the Lua numbers to
     integers with a C cast (``luaToInt`` -> ``lua_tointeger``; on 64-bit builds of Lua 5.1 a
