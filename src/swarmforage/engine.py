@@ -98,7 +98,8 @@ class Simulation:
         command = np.clip(command, -epuck.MAX_WHEEL_SPEED, epuck.MAX_WHEEL_SPEED)
         h = self.dt / sc.physics.substeps
         for _ in range(sc.physics.substeps):
-            s.wheels = motor_response(s.wheels, command, h, sc.physics)
+            s.wheels = np.clip(motor_response(s.wheels, command, h, sc.physics),
+                               -epuck.MAX_WHEEL_SPEED, epuck.MAX_WHEEL_SPEED)  # ulp safety
             moved = integrate(s.poses, s.wheels, h)
             moved[..., :2] = resolve_contacts(s.poses[..., :2], moved[..., :2],
                                               sc.robots.radius, sc.arena.half)
