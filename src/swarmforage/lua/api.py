@@ -121,12 +121,12 @@ class RobotScript:
         self._step, self._finish = driver.step, driver.finish
         driver.load(source, "@" + self.chunkname, style)
 
-    def step(self, time: float, step: int, row: Sequence[float]) -> tuple[float | None,
-                                                                             float | None, bool]:
+    def step(self, time: float, row: Sequence[float]) -> tuple[float | None, float | None,
+                                                                bool]:
         """Run the script for one simulation step on this robot's sensor ``row`` (8 proximity
         readings, -1 for none, then 7 values per blob). Returns the (left, right) wheel
         targets set in this step (``None`` if not set) and whether the script has ended."""
-        status, left, right, message, traceback = self._step(time, step, *row)
+        status, left, right, message, traceback = self._step(time, *row)
         if status == 2:
             raise self._error(message, traceback, time)
         return left, right, status == 1

@@ -116,7 +116,7 @@ class VrepLua(Controller):
             for n, script in enumerate(trial):
                 if self.ended[b, n]:
                     continue
-                left, right, ended = script.step(obs.time, obs.step, self._rows[b][n])
+                left, right, ended = script.step(obs.time, self._rows[b][n])
                 if left is not None:
                     self.wheels[b, n, 0] = left
                 if right is not None:

@@ -19,7 +19,7 @@ local N_PROX, PER_BLOB = 8, 7
 -- Colour codes of swarmforage.camera.spec (none, red, green, blue) as V-REP pixel colours.
 local COLOURS = {[0] = {0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}
 
-local now, step_index, state = 0, 0, STATE.simulation_advancing_firstafterstop
+local now, state = 0, nil  -- state is nil until the first step
 local own = {}            -- this step's sensor data of the script's own robot
 local foreign = {}        -- other robots' data fetched this step, by robot index
 local command = {}        -- wheel targets set this step: command[1] left, command[2] right
@@ -178,7 +178,7 @@ end
 -- Simulation and threads -------------------------------------------------------------------
 function sim.getSimulationTime() return now end
 function sim.getSimulationTimeStep() return cfg.dt end
-function sim.getSimulationState() return state end
+function sim.getSimulationState() return state or STATE.simulation_advancing_firstafterstop end
 
 function sim.switchThread()
   if thread == nil or coroutine.running() ~= thread then
@@ -338,17 +338,18 @@ local function run_step(first)
   if report then return failure(report[1], report[2]) end
 end
 
--- Called by Python every step with the time, the step index and the robot's sensor data;
+-- Called by Python every step with the time and the robot's sensor data;
 -- returns status (0 running, 1 ended, 2 error), left and right targets set this step (or
 -- nil), and for an error its message and traceback.
-function driver.step(t, k, ...)
-  now, step_index = t, k
-  state = k == 0 and STATE.simulation_advancing_firstafterstop
+function driver.step(t, ...)
+  local first = state == nil
+  now = t
+  state = first and STATE.simulation_advancing_firstafterstop
           or STATE.simulation_advancing_running
   own, foreign, command = {...}, {}, {}
   if ended then return 1, nil, nil, nil, nil end
   budget = BUDGET
-  local status, _, _, message, traceback = run_step(k == 0)
+  local status, _, _, message, traceback = run_step(first)
   if status then return status, nil, nil, message, traceback end
   return ended and 1 or 0, command[1], command[2], nil, nil
 end
