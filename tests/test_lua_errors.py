@@ -3,6 +3,8 @@ and the static check that finds unsupported calls before a run."""
 
 from __future__ import annotations
 
+import pickle
+
 import pytest
 from click.testing import CliRunner
 
@@ -154,3 +156,9 @@ def test_style_detection_and_stripping():
     assert [i for i, ch in enumerate(stripped) if ch == "\n"] == \
         [i for i, ch in enumerate(source) if ch == "\n"]
     assert stripped.split() == ["a", "b", "c", "e"]
+
+
+def test_the_error_survives_pickling_from_a_worker_process(tmp_path):
+    error, _ = run(tmp_path, "sim.switchThread()\nerror('late')\n")
+    copy = pickle.loads(pickle.dumps(error))
+    assert (type(copy), copy.__dict__, str(copy)) == (type(error), error.__dict__, str(error))

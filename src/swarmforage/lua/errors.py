@@ -53,6 +53,10 @@ class LuaScriptError(RuntimeError):
         self.log = tuple(log)
         super().__init__(self._text())
 
+    def __reduce__(self):
+        """Picklable, so the error crosses from a worker process to the experiment runner."""
+        return _restore, (dict(self.__dict__),)
+
     @classmethod
     def from_lua(cls, raw: str, *, chunkname: str, **where) -> "LuaScriptError":
         """Split Lua's ``"name:line: message"``; the location counts only when it is the
@@ -76,3 +80,7 @@ class LuaScriptError(RuntimeError):
         if context:
             text += f" ({', '.join(context)})"
         return f"{text}\n{self.traceback}" if self.traceback else text
+
+
+def _restore(state: dict) -> LuaScriptError:
+    return LuaScriptError(**state)
