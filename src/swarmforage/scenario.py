@@ -295,7 +295,7 @@ def load_scenario(spec: str | Path) -> Scenario:
         data = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as err:
         raise ConfigError("toml", f"not valid TOML: {err}", source=str(path)) from None
-    return scenario_from_dict(_relative_to(data, path.parent), str(path))
+    return scenario_from_dict(_relative_to(data, path.parent.resolve()), str(path))
 
 
 def _relative_to(data: dict, folder: Path) -> dict:
