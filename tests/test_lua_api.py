@@ -229,3 +229,10 @@ def test_relative_script_paths_are_relative_to_the_scenario_file(tmp_path):
     scenario = load_scenario(tmp_path / "walk.toml")
     assert scenario.controller.options["script"] == str(tmp_path / "scripts" / "walk.lua")
     assert Simulation(scenario, 1, [1]).run(0.1).counts.shape == (1, 3)
+
+
+def test_the_shipped_example_scenario_runs():
+    from swarmforage.lua import examples_folder
+    scenario = load_scenario(examples_folder() / "forager.toml")
+    assert scenario.controller.name == "vrep-lua"
+    assert Simulation(scenario, 1, [1]).run(1.0).counts.shape == (1, 21)

@@ -9,13 +9,12 @@ collected agree round by round (the two controllers draw different random number
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy import stats
 
-import swarmforage.lua
+from swarmforage.lua import examples_folder
 from swarmforage import Simulation, epuck, load_scenario
 from swarmforage.camera.spec import COLOUR_GREEN, COLOUR_RED, BlobObservation
 from swarmforage.controllers import ControllerContext, Observation, build_controller
@@ -23,7 +22,7 @@ from swarmforage.controllers.marconi import AGGREGATION, FORAGING, RANDOM, REBOU
 from swarmforage.rng import TrialRandom
 from swarmforage.scenario import ControllerSpec
 
-SCRIPT = Path(swarmforage.lua.__file__).parent / "examples" / "marconi2019.lua"
+SCRIPT = examples_folder() / "marconi2019.lua"
 LUA = ControllerSpec("vrep-lua", {"script": str(SCRIPT)})
 NONE = 0.05
 

@@ -7,6 +7,15 @@ Nothing here imports lupa until a script is built.
 
 from __future__ import annotations
 
+from importlib import resources
+from pathlib import Path
+
 from .errors import LuaScriptError
 
-__all__ = ["LuaScriptError"]
+__all__ = ["LuaScriptError", "examples_folder"]
+
+
+def examples_folder() -> Path:
+    """The shipped example scripts and scenarios (``marconi2019.lua``, ``forager.lua``,
+    ``forager.toml``)."""
+    return Path(str(resources.files(__package__) / "examples"))
