@@ -22,7 +22,7 @@ LUA = ControllerSpec("vrep-lua", {"script": str(examples_folder() / "marconi2019
 def measure(scenario, batch: int, duration: float) -> tuple[float, float]:
     """(controller, whole step) robot-steps per second over ``duration`` simulated seconds."""
     sim = Simulation(scenario, 1, list(range(batch)))
-    steps = int(round(duration / sim.dt))
+    steps = round(duration / sim.dt)
     acting = 0.0
     start = time.perf_counter()
     for _ in range(steps):

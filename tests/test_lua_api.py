@@ -9,14 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import make_scenario
 
 from swarmforage import Simulation, load_scenario
 from swarmforage.camera.spec import COLOUR_GREEN, COLOUR_NONE, COLOUR_RED
 from swarmforage.checks import check_determinism
 from swarmforage.lua.api import CONSTANTS
 from swarmforage.lua.objects import OBJECT_NAMES, object_handle, resolve
-
-from conftest import make_scenario
 
 #: Robot 0 faces a wall, robot 1 sits on its left, robot 2 looks at two disks and at them.
 POSES = [(0.44, 0.0, 0.0), (0.44, 0.08, 0.0), (-0.3, 0.0, 0.0)]

@@ -7,14 +7,13 @@ import pickle
 
 import pytest
 from click.testing import CliRunner
+from conftest import make_scenario
 
 from swarmforage import Simulation
 from swarmforage.errors import ConfigError
 from swarmforage.lua import LuaScriptError
 from swarmforage.lua.__main__ import main as lua_main
 from swarmforage.lua.check import detect_style, lua_check, strip_lua
-
-from conftest import make_scenario
 
 
 def run(tmp_path, source: str, robots: int = 2, duration: float = 0.5, **options):

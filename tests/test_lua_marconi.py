@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from swarmforage.lua import examples_folder
 from swarmforage import Simulation, epuck, load_scenario
 from swarmforage.camera.spec import COLOUR_GREEN, COLOUR_RED, BlobObservation
 from swarmforage.controllers import ControllerContext, Observation, build_controller
 from swarmforage.controllers.marconi import AGGREGATION, FORAGING, RANDOM, REBOUND
+from swarmforage.lua import examples_folder
 from swarmforage.rng import TrialRandom
 from swarmforage.scenario import ControllerSpec
 
@@ -61,7 +61,7 @@ def observation(time: float, robots: list) -> Observation:
             blobs.width[0, i, k] = blobs.height[0, i, k] = 0.02
             blobs.colour[0, i, k] = colour
         blobs.count[0, i] = len(seen)
-    step = int(round(time / 0.05))
+    step = round(time / 0.05)
     return Observation(time=time, step=step, proximity=proximity, no_detection=NONE,
                        blobs=blobs, wheels=np.zeros((1, n, 2)))
 
@@ -89,9 +89,9 @@ def decisions_agree(scenario, round_number: int, trials: int, start: float,
     in each of the Python controller's states."""
     sim = Simulation(scenario.replace(controller=LUA), round_number, list(range(trials)))
     python = build_controller(ControllerSpec(), sim.controller.context)
-    sim.state.step = int(round(start / sim.dt))  # e.g. start in the aggregation phase
+    sim.state.step = round(start / sim.dt)  # e.g. start in the aggregation phase
     compared = np.zeros(len(python.state_names), dtype=int)
-    for _ in range(int(round(duration / sim.dt))):
+    for _ in range(round(duration / sim.dt)):
         obs = sim.sense()
         expected, got = python.act(obs), sim.controller.act(obs)
         deterministic = (expected.state != RANDOM) & ~(obs.proximity[..., 1:5] < 0.015).any(-1)

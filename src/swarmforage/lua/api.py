@@ -35,7 +35,7 @@ CONSTANTS: dict[str, int] = {
 SIM_SOURCE = resources.files(__package__).joinpath("sim.lua").read_text()
 #: Every ``sim.*`` name the API provides: its functions (read from sim.lua) and constants.
 SUPPORTED: frozenset[str] = frozenset(
-    [f"sim.{name}" for name in re.findall(r"^function sim\.(\w+)\(", SIM_SOURCE, re.M)]
+    [f"sim.{name}" for name in re.findall(r"^function sim\.(\w+)\(", SIM_SOURCE, re.MULTILINE)]
     + [f"sim.{name}" for name in CONSTANTS])
 #: What each object of OBJECT_NAMES is to the API, and its argument (wheel side, sensor).
 _KINDS = {"ePuck_leftJoint": ("joint", 1), "ePuck_rightJoint": ("joint", 2),

@@ -22,8 +22,6 @@ from ..schema import option
 from .api import RobotScript, check_compiles
 from .check import detect_style
 
-RUNNING, ENDED = 0, 1
-
 
 @dataclass(frozen=True)
 class VrepLuaOptions:

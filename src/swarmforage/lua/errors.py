@@ -15,7 +15,7 @@ from collections.abc import Sequence
 from .objects import robot_suffix
 
 #: "file:line: message", the form of a Lua error raised with a location.
-_LOCATED = re.compile(r"^(?P<file>[^\n]+?):(?P<line>\d+): (?P<message>.*)$", re.S)
+_LOCATED = re.compile(r"^(?P<file>[^\n]+?):(?P<line>\d+): (?P<message>.*)$", re.DOTALL)
 #: Frames of swarmforage's own API file, which say nothing about the script.
 _API_FILE = "swarmforage/sim.lua:"
 
@@ -58,7 +58,7 @@ class LuaScriptError(RuntimeError):
         return _restore, (dict(self.__dict__),)
 
     @classmethod
-    def from_lua(cls, raw: str, *, chunkname: str, **where) -> "LuaScriptError":
+    def from_lua(cls, raw: str, *, chunkname: str, **where) -> LuaScriptError:
         """Split Lua's ``"name:line: message"``; the location counts only when it is the
         script itself (``chunkname``), not swarmforage's own API file."""
         where["traceback"] = clean_traceback(raw, where.get("traceback", ""))
