@@ -17,6 +17,7 @@ from click.testing import CliRunner
 from swarmforage.builtin import builtin_path
 from swarmforage.cli import main
 from swarmforage.experiment import run_experiment
+from swarmforage.rng import trial_seeds
 from swarmforage.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -296,3 +297,20 @@ def test_rounds_option_picks_rounds(tmp_path):
     assert [r["round"] for r in json.loads(result.stdout)["scenarios"][0]["rounds"]] == [2, 4]
     bad = invoke("run", "paper-1robot", "--rounds", "x", "--out", tmp_path / "p")
     assert bad.exit_code == 2 and "--rounds" in bad.stderr
+
+
+def test_a_failing_lua_script_names_the_trial_and_seed_and_exits_1(tmp_path):
+    (tmp_path / "bad.lua").write_text("""
+function sysCall_actuation()
+  if sim.getSimulationTime() > 0.1 then error('wheels on fire') end
+end
+""")
+    (tmp_path / "bad.toml").write_text(BASE.replace("[run]", '[controller]\nname = "vrep-lua"\n'
+                                                    'options = { script = "bad.lua" }\n[run]'))
+    result = invoke("run", tmp_path / "bad.toml", "--out", tmp_path / "out", "--workers", "2")
+    assert result.exit_code == 1
+    seed = trial_seeds(2019, "small", 1, 1)[0]
+    assert f"small round 1, trial 0 (seed {seed}): " in result.stderr
+    assert "bad.lua:3: wheels on fire" in result.stderr and "--resume" in result.stderr
+    manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
+    assert manifest["status"] == "running" and not (tmp_path / "out" / "trials.parquet").exists()

@@ -24,6 +24,7 @@ from .builtin import builtin_names, builtin_path
 from .errors import ConfigError
 from .recording import RecordRequest
 from .storage import Results, ResultsDirError, load_results, slug
+from .lua.cli import lua_check
 from .viewer.cli import COMMANDS as VIEWER_COMMANDS
 
 _CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
@@ -35,13 +36,17 @@ def _fail(message: str, status: int) -> None:
 
 
 def _user_errors(command: Callable) -> Callable:
-    """Turn the errors a user can fix into one line on stderr and exit status 2."""
+    """Turn the errors a user can fix into one line on stderr and exit status 2 (a script
+    that fails mid-run: its error, and status 1)."""
     @functools.wraps(command)
     def wrapper(*args, **kwargs):
         try:
             return command(*args, **kwargs)
         except (ConfigError, ResultsDirError) as err:
             _fail(str(err), 2)
+        except experiment.TrialFailed as err:
+            _fail(f"{err}\nThe batches finished before it are saved: fix the script, then run "
+                  "the same command with --resume.", 1)
         except KeyboardInterrupt:
             _fail("interrupted; finished batches are saved: run the same command with "
                   "--resume to finish", 130)
@@ -121,7 +126,7 @@ def main() -> None:
     """
 
 
-@main.command()
+@main.command(short_help="The paper's study: both scenarios, 4 x 10 trials.")
 @click.option("--out", type=click.Path(path_type=Path), default=experiment.PAPER_OUT,
               show_default=True, help="Results folder of the run.")
 @_run_options
@@ -142,7 +147,7 @@ def reproduce(out: Path, trials, seed, duration, workers, resume, overwrite, csv
                                progress=True), as_json)
 
 
-@main.command()
+@main.command(short_help="Run a scenario file or a built-in scenario.")
 @click.argument("scenario")
 @click.option("--rounds", callback=_rounds, help="Rounds to run, e.g. 2, 1,3 or 1-4 "
               "(default: all).")
@@ -165,7 +170,7 @@ def run(scenario: str, rounds, out: Path | None, trials, seed, duration, workers
                                     progress=True), as_json)
 
 
-@main.command()
+@main.command(short_help="Re-make a saved run from its manifest.")
 @click.argument("results_dir", type=click.Path(path_type=Path))
 @click.option("--out", type=click.Path(path_type=Path), required=True,
               help="New results folder for the re-made run.")
@@ -180,7 +185,7 @@ def rerun(results_dir: Path, out: Path, workers: int, as_json: bool) -> None:
     _show(experiment.rerun(results_dir, out, workers=workers, progress=True), as_json)
 
 
-@main.command()
+@main.command(short_help="Re-make tables and figures of saved results.")
 @click.argument("results_dir", type=click.Path(path_type=Path))
 @_JSON
 @_user_errors
@@ -193,7 +198,7 @@ def report(results_dir: Path, as_json: bool) -> None:
 
 
 # -- scenarios ---------------------------------------------------------------------------
-@main.group(context_settings=_CONTEXT)
+@main.group(context_settings=_CONTEXT, short_help="Built-in scenarios and the file format.")
 def scenarios() -> None:
     """List, show, copy the built-in scenarios, and document the scenario file format."""
 
@@ -240,7 +245,7 @@ def scenarios_copy(name: str, file: Path, force: bool) -> None:
     click.echo(f"Wrote {file}. Edit it, then: swarmforage run {file}")
 
 
-@scenarios.command("schema")
+@scenarios.command("schema", short_help="Every key of a scenario file, documented.")
 @click.option("--markdown", is_flag=True, help="As a Markdown table (as in the README).")
 def scenarios_schema(markdown: bool) -> None:
     """Every key of a scenario file: default, unit and allowed values, meaning, source."""
@@ -271,7 +276,7 @@ def _print_table(header, rows) -> None:
 
 
 # -- controllers -------------------------------------------------------------------------
-@main.command()
+@main.command(short_help="Registered controllers and their options.")
 @click.argument("name", required=False)
 @_user_errors
 def controllers(name: str | None) -> None:
@@ -289,7 +294,7 @@ def controllers(name: str | None) -> None:
         click.echo()
 
 
-for _command in VIEWER_COMMANDS:  # replay, animate, watch: recordings and live trials
+for _command in (*VIEWER_COMMANDS, lua_check):  # replay, animate, watch; lua-check SCRIPT
     main.add_command(_command)
 
 

@@ -29,6 +29,7 @@ from rich.progress import (BarColumn, Progress, TaskProgressColumn, TextColumn,
 
 from . import __version__
 from .errors import ConfigError
+from .lua.errors import LuaScriptError
 from .metrics import trial_frame
 from .recording import RecordRequest, RecordSpec
 from .results import BatchResult
@@ -111,12 +112,24 @@ def plan(scenarios: Sequence[Scenario], record: RecordRequest | None = None) -> 
     return batches
 
 
+class TrialFailed(RuntimeError):
+    """A batch's controller raised (a Lua script error): the message names the scenario,
+    round, trial and seed. The batches saved before it stay, so after a fix ``resume``
+    finishes the run."""
+
+
 def simulate_batch(batch: Batch, progress: Callable[[int], None] | None = None) -> BatchResult:
     """Run one batch to the end of its trials on the core."""
     from .engine import Simulation  # the engine (and camera) load only when simulating
-    sim = Simulation(batch.scenario, batch.round_number, batch.seeds,
-                     trial_ids=list(batch.trials), record=batch.record)
-    return sim.run(progress=progress)
+    try:
+        sim = Simulation(batch.scenario, batch.round_number, batch.seeds,
+                         trial_ids=list(batch.trials), record=batch.record)
+        return sim.run(progress=progress)
+    except LuaScriptError as err:
+        which = (f"trials {batch.trials.start}-{batch.trials.stop - 1}" if err.trial is None
+                 else f"trial {batch.trials[err.trial]} (seed {batch.seeds[err.trial]})")
+        raise TrialFailed(f"{batch.scenario.name} round {batch.round_number}, {which}: "
+                          f"{err}") from None
 
 
 def manifest(scenarios: Sequence[Scenario], batches: Sequence[Batch],
