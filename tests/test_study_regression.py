@@ -1,0 +1,52 @@
+"""Statistical regression guard on the paper's study, pinned to its seeds.
+
+The per-round means below were measured on the study (both scenarios, 4 rounds x 10 trials,
+master seed 2019) before the hot path was optimised (commit 563a328). An optimisation that
+keeps every result bit for bit reproduces them exactly; one that changes floating-point
+details (summation order, transcendental implementations) makes trajectories diverge and
+the means move by sampling noise only. A mean further than the tolerance from its
+recorded value means the model's behaviour changed.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from swarmforage import Simulation, load_scenario
+from swarmforage.metrics import aggregated_robots
+
+#: (scenario, round): (mean collected by 60 s, its sample std, mean aggregated, its std).
+BASELINE = {
+    ("paper-1robot", 1): (13.90, 0.99, 0.00, 0.00),
+    ("paper-1robot", 2): (12.00, 1.41, 0.00, 0.00),
+    ("paper-1robot", 3): (13.10, 1.52, 0.00, 0.00),
+    ("paper-1robot", 4): (10.90, 2.47, 0.00, 0.00),
+    ("paper-5robots", 1): (38.40, 1.43, 4.00, 1.05),
+    ("paper-5robots", 2): (38.00, 1.89, 4.10, 1.29),
+    ("paper-5robots", 3): (38.50, 1.43, 3.10, 1.60),
+    ("paper-5robots", 4): (37.50, 1.78, 3.30, 0.67),
+}
+TRIALS = 10
+
+
+def tolerance(std: float) -> float:
+    """Three standard errors of a difference of two means of ``TRIALS`` trials (at least
+    one disk / robot): loose enough for a re-drawn sample, tight enough for a real change."""
+    return max(1.0, 3.0 * std * np.sqrt(2.0 / TRIALS))
+
+
+@pytest.mark.parametrize("name", ["paper-1robot", "paper-5robots"])
+def test_study_per_round_means_stay_within_tolerance(name):
+    sc = load_scenario(name)
+    for r in sc.round_numbers:
+        result = Simulation(sc, r).run()
+        collected = result.count_at(sc.run.foraging_time)
+        aggregated = aggregated_robots(result.final_poses, sc.robots.radius,
+                                       sc.metrics.aggregation_gap, sc.metrics.min_group)
+        mean_c, std_c, mean_a, std_a = BASELINE[(name, r)]
+        print(f"{name} round {r}: collected {collected.mean():.2f} (was {mean_c:.2f}), "
+              f"aggregated {aggregated.mean():.2f} (was {mean_a:.2f})")
+        assert collected.size == TRIALS
+        assert abs(collected.mean() - mean_c) <= tolerance(std_c)
+        assert abs(aggregated.mean() - mean_a) <= tolerance(std_a)
