@@ -1,4 +1,5 @@
-"""The built-in scenarios shipped as package data (``swarmforage scenarios``)."""
+"""The built-in scenarios and sweeps shipped as package data (``swarmforage scenarios``,
+``swarmforage sweep NAME``)."""
 
 from __future__ import annotations
 
@@ -6,12 +7,13 @@ from importlib import resources
 from pathlib import Path
 
 
-def builtin_names() -> list[str]:
-    """Names of the shipped scenarios (TOML files in ``swarmforage/scenarios``)."""
-    folder = resources.files("swarmforage") / "scenarios"
+def builtin_names(kind: str = "scenarios") -> list[str]:
+    """Names of the shipped TOML files of ``kind`` (the package folder: ``scenarios`` or
+    ``sweeps``)."""
+    folder = resources.files("swarmforage") / kind
     return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
 
 
-def builtin_path(name: str) -> Path:
-    """Path of a shipped scenario file."""
-    return Path(str(resources.files("swarmforage") / "scenarios" / f"{name}.toml"))
+def builtin_path(name: str, kind: str = "scenarios") -> Path:
+    """Path of a shipped TOML file of ``kind``."""
+    return Path(str(resources.files("swarmforage") / kind / f"{name}.toml"))
