@@ -108,3 +108,19 @@ def test_avoider_turns_away_from_a_wall_and_never_touches_it():
             rebounds += int((sim.state.controller_state == REBOUND).sum())
             assert np.all(sim.state.poses[..., 0] < sc.arena.half - sc.robots.radius - 1e-4)
         assert rebounds > 0
+
+
+def test_braitenberg_example_controller_avoids_walls_and_robots():
+    poses = [(0.0, 0.0, 0.0), (0.3, 0.3, 90.0), (-0.3, 0.2, 200.0)]
+    sc = make_scenario(poses, [], side=1.0, duration=30.0,
+                       controller={"name": "braitenberg"})
+    sim = Simulation(sc, 1, [4, 5])
+    limit = sc.arena.half - sc.robots.radius
+    avoiding = 0
+    for _ in range(600):
+        sim.step()
+        avoiding += int(sim.state.controller_state.sum())
+        assert np.all(np.abs(sim.state.poses[..., :2]) < limit - 1e-4)  # never at a wall
+    assert avoiding > 0
+    moved = np.hypot(*(sim.state.poses[..., :2] - np.array(poses)[None, :, :2]).T)
+    assert moved.min() > 0.05
