@@ -32,13 +32,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..accel import numba_enabled
 from .appearance import BODY_HEIGHT, WHEEL_RADIUS, saturated_parts
-from .geometry import CameraFrames, Intrinsics, camera_frames
+from .geometry import CameraFrames, Intrinsics, camera_frames, row_offsets
 from .runs import Runs, blobs_from_runs
 from .scanline import (RowSegments, floor_disk_rows, part_rows, piece_columns,
                        shadow_intervals, visible_pieces)
 from .spec import COLOUR_GREEN, COLOUR_RED, BlobObservation, CameraScene, CameraSpec
-from .vrep_blob import colour_code, pack_blobs
+from .vrep_blob import COARSE_STEP, colour_code, pack_blobs
+
+#: Grid cells [m] of the compiled kernel's culling (``fast_kernel``): about a third of how
+#: far a disk (a robot) can still be seen, so that a view visits a few dozen cells.
+_DISK_CELL = 0.75
+_ROBOT_CELL = 1.5
 
 
 class FastCamera:
@@ -49,6 +55,8 @@ class FastCamera:
         self.intr = Intrinsics.from_spec(self.spec)
         self.parts = saturated_parts(self.spec.robot_appearance)
         self.part_colours = colour_code(self.parts.rgb)
+        self._kernel_params: dict[tuple[float, float, float], np.ndarray] = {}
+        self._angle_table: np.ndarray | None = None
 
     def segments(self, scene: CameraScene) -> RowSegments:
         """Row segments of every object in every view, before occlusion."""
@@ -145,7 +153,12 @@ class FastCamera:
                      item=seg.item[which], colour=seg.colour[which])
 
     def observe(self, scene: CameraScene) -> BlobObservation:
-        """Blobs seen by every robot of every trial, largest first (``BlobObservation``)."""
+        """Blobs seen by every robot of every trial, largest first (``BlobObservation``).
+
+        Runs the compiled kernel (``fast_kernel``) when numba is enabled, else numpy: the
+        same numbers either way."""
+        if numba_enabled():
+            return self._observe_compiled(scene)
         res = self.intr.resolution
         poses = np.asarray(scene.poses)
         batch, robots = poses.shape[:2]
@@ -157,6 +170,77 @@ class FastCamera:
         return pack_blobs(batch, robots, self.spec.max_blobs, blobs.view, blobs.size / res ** 2,
                           orient, blobs.cx / res, blobs.cy / res, blobs.w / res, blobs.h / res,
                           blobs.colour, blobs.source)
+
+    def _observe_compiled(self, scene: CameraScene) -> BlobObservation:
+        import numba
+
+        from . import fast_kernel
+        poses = np.ascontiguousarray(scene.poses, dtype=np.float64)
+        batch, robots = poses.shape[:2]
+        obs = BlobObservation.empty(batch, robots, self.spec.max_blobs)
+        floats = np.zeros((6, batch, robots, self.spec.max_blobs))
+        fast_kernel.observe(poses, np.ascontiguousarray(scene.disks_xy, dtype=np.float64),
+                            np.ascontiguousarray(scene.collected, dtype=np.bool_),
+                            self._params(scene), self._part_table(), self._angles(),
+                            (floats, obs.colour, obs.source, obs.valid, obs.count),
+                            4 * numba.get_num_threads())
+        obs.size, obs.orientation, obs.x, obs.y, obs.width, obs.height = floats
+        return obs
+
+    def _angles(self) -> np.ndarray:
+        """The rectangle search's angle table (``fast_kernel.angle_table``), built once."""
+        if self._angle_table is None:
+            from .fast_kernel import angle_table
+            self._angle_table = angle_table(COARSE_STEP)
+        return self._angle_table
+
+    def _part_table(self) -> np.ndarray:
+        """The robot parts as the kernel's ``(P, 8)`` table (``fast_kernel.N_PART_COLS``)."""
+        p = self.parts
+        return np.column_stack([p.azimuth, p.centre_t, p.centre_z, np.cos(p.angle),
+                                np.sin(p.angle), p.half_length, p.half_width,
+                                self.part_colours.astype(np.float64)]).reshape(-1, 8)
+
+    def _params(self, scene: CameraScene) -> np.ndarray:
+        """The kernel's scalars (``fast_kernel.P_*``) for this scene's dimensions, cached."""
+        key = (float(scene.disk_radius), float(scene.disk_height), float(scene.robot_radius))
+        if key not in self._kernel_params:
+            self._kernel_params[key] = self._compute_params(*key)
+        return self._kernel_params[key]
+
+    def _compute_params(self, disk_radius: float, disk_height: float,
+                        robot_radius: float) -> np.ndarray:
+        """Scalars of the kernel, with the culling distances: how far (horizontally, from
+        the camera) a floor point on some image row before the far plane can be, and how
+        far anything at all inside the image's rays before the far plane can be."""
+        from . import fast_kernel as fk
+        spec, intr = self.spec, self.intr
+        tilt = np.radians(spec.tilt_deg)
+        ct, st = np.cos(tilt), np.sin(tilt)
+        lim = (intr.half + 0.5) / intr.focal_px  # beyond the outermost pixel centres
+        dz = disk_height - spec.height
+        q = row_offsets(np.arange(intr.resolution), intr)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = dz / (q * ct - st)  # depth of each row's floor line
+        rows = (t > 0) & (t >= intr.near) & (t <= intr.far)
+        s_row = t[rows] * (ct + q[rows] * st)
+        floor_range = float(np.max(np.hypot(s_row, lim * t[rows]), initial=0.0))
+        robot_range = intr.far * float(np.hypot(ct + lim * abs(st), lim))
+        sides = ct + np.array([-lim, lim]) * st
+        tan_wedge = float(np.max(lim / sides)) if np.all(sides > 0) else np.inf
+        prm = np.zeros(fk.N_PARAMS)
+        prm[[fk.P_RES, fk.P_FOCAL, fk.P_NEAR, fk.P_FAR, fk.P_HALF, fk.P_TAN_HALF]] = (
+            intr.resolution, intr.focal_px, intr.near, intr.far, intr.half, intr.tan_half)
+        prm[[fk.P_HEIGHT, fk.P_OFFSET, fk.P_CT, fk.P_ST]] = (spec.height, spec.forward_offset,
+                                                             ct, st)
+        prm[[fk.P_DISK_R, fk.P_DISK_H, fk.P_ROBOT_R, fk.P_REACH]] = (
+            disk_radius, disk_height, robot_radius, robot_radius + WHEEL_RADIUS)
+        prm[[fk.P_FLOOR_RANGE, fk.P_ROBOT_RANGE, fk.P_TAN_WEDGE]] = (floor_range, robot_range,
+                                                                     tan_wedge)
+        prm[fk.P_PAPER_RULE] = float(spec.orientation_rule == "paper")
+        prm[[fk.P_DISK_CELL, fk.P_ROBOT_CELL]] = (_DISK_CELL, _ROBOT_CELL)
+        prm[fk.P_DISK_R2] = disk_radius ** 2  # Python's power, as the numpy path squares it
+        return prm
 
 
 def _may_occlude(seg: RowSegments, centres: np.ndarray, radius: float) -> np.ndarray:

@@ -1,0 +1,773 @@
+"""The fast camera as one numba kernel: every view's blobs, the same numbers as the numpy path.
+
+``fast.FastCamera.observe`` runs this kernel when numba is available (``swarmforage.accel``).
+It is the numpy pipeline (``scanline`` -> ``runs`` -> ``vrep_blob``) re-written view by
+view, operation by operation, so that every float comes out bit for bit the same:
+
+- each arithmetic expression keeps numpy's evaluation order; 3-vector dot products use the
+  order numpy's ``einsum`` sums them in, ``(a0 b0 + a2 b2) + a1 b1`` (``geometry.dot3``);
+- sin, cos and sqrt are the same functions in numba and numpy (checked by the tests);
+  the rectangle search's sines come from a table numpy computes (``angle_table``); the
+  numpy path's arc-function occlusion pre-test is replaced by a looser one
+  (``_may_hide``) that decides no pixel;
+- ties are broken as numpy breaks them: segments are generated in numpy's order (disks
+  by index, then robots by index, their parts by index, rows upwards), runs are sorted
+  stably by (row, first column), blobs are numbered in the raster order of their first
+  run and listed largest first.
+
+What makes it fast, besides running compiled and in parallel over views: culling before
+any row is expanded. A view only looks at the disks and robots whose bounding circles meet
+its horizontal field of view (a wedge) within the farthest distance anything can still
+cover a pixel centre (floor disks: the farthest image row that meets the floor before the
+far plane; robot parts: the far plane). Both lists come from a per-trial uniform grid, so
+a view's work does not grow with the number of robots or disks in the arena. The numpy
+path applies the same tests later (per disk, per part, per pixel), so culling changes no
+result.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+#: Layout of the ``prm`` float array the kernel reads its scalars from.
+(P_RES, P_FOCAL, P_NEAR, P_FAR, P_HALF, P_TAN_HALF, P_HEIGHT, P_OFFSET, P_CT, P_ST,
+ P_DISK_R, P_DISK_H, P_ROBOT_R, P_REACH, P_FLOOR_RANGE, P_ROBOT_RANGE, P_TAN_WEDGE,
+ P_PAPER_RULE, P_DISK_CELL, P_ROBOT_CELL, P_DISK_R2) = range(21)
+N_PARAMS = 21
+#: Columns of the ``parts`` float array: azimuth, centre_t, centre_z, cos and sin of the
+#: angle, half length, half width, colour code.
+N_PART_COLS = 8
+
+_INF = np.inf
+_SEG_F = 10  # lam0, lam1, x0, xw, y0, yw, q0x, q0y, qwx, qwy
+_SEG_I = 4   # row, item, owner, colour
+_RUN_I = 5   # row, c0, c1, item, colour
+
+_jit = nb.njit(cache=True, error_model="numpy", fastmath=False)
+
+
+@_jit
+def _dot3(a0, a1, a2, b0, b1, b2):
+    return (a0 * b0 + a2 * b2) + a1 * b1
+
+
+@_jit
+def _max(a, b):
+    return a if a >= b else b
+
+
+@_jit
+def _min(a, b):
+    return a if a <= b else b
+
+
+@_jit
+def _pixel_span(lo, hi, res):
+    """geometry.pixel_span for one interval: (first, last), empty when first > last."""
+    if math.isnan(lo) or math.isnan(hi):
+        return 1, 0
+    first = _max(np.ceil(lo - 0.5), 0.0)
+    last = _min(np.floor(hi - 0.5), res - 1.0)
+    if first > last:  # also keeps the int conversions below finite
+        return 1, 0
+    return int(first), int(last)
+
+
+@_jit
+def _linear_window(g0, g1, lo, hi):
+    """scanline._linear_window for one line."""
+    flat = abs(g1) < 1e-15
+    safe = 1.0 if flat else g1
+    a = (lo - g0) / safe
+    b = (hi - g0) / safe
+    if flat:
+        if g0 >= lo and g0 <= hi:
+            return -_INF, _INF
+        return _INF, -_INF
+    if g1 > 0:
+        return a, b
+    return b, a
+
+
+@_jit
+def _outline_window(q0x, q0y, qwx, qwy, cx, cy, radius):
+    """scanline._outline_window for one trace."""
+    dist = math.sqrt(cx * cx + cy * cy)
+    sin_b = _min(_max(radius / dist, 0.0), 1.0)
+    cos_b = math.sqrt(1.0 - sin_b * sin_b)
+    chx, chy = cx / dist, cy / dist
+    px, py = chx * cos_b - chy * sin_b, chx * sin_b + chy * cos_b
+    mx, my = chx * cos_b + chy * sin_b, -chx * sin_b + chy * cos_b
+    lo1, hi1 = _linear_window(mx * q0y - my * q0x, mx * qwy - my * qwx, 0.0, _INF)
+    lo2, hi2 = _linear_window(q0x * py - q0y * px, qwx * py - qwy * px, 0.0, _INF)
+    return _max(lo1, lo2), _min(hi1, hi2)
+
+
+@_jit
+def _in_shadow(px, py, cx, cy, radius, cos_b):
+    """scanline._in_shadow for one point."""
+    pcx, pcy = px - cx, py - cy
+    if pcx * pcx + pcy * pcy <= radius * radius:
+        return True
+    dist_p = math.sqrt(px * px + py * py)
+    dist_c = math.sqrt(cx * cx + cy * cy)
+    in_cone = px * cx + py * cy >= dist_p * dist_c * cos_b
+    return in_cone and (px * pcx + py * pcy >= 0)
+
+
+@_jit
+def _shadow_interval(q0x, q0y, qwx, qwy, cx, cy, radius):
+    """scanline.shadow_intervals for one trace line and one active body: (lo, hi)."""
+    dist2 = cx * cx + cy * cy
+    if not dist2 > radius * radius * (1 + 1e-9):
+        return _INF, -_INF
+    dist = math.sqrt(dist2)
+    sin_b = radius / dist
+    cos_b = math.sqrt(1.0 - sin_b * sin_b)
+    chx, chy = cx / dist, cy / dist
+    tangent_len = dist * cos_b
+    lo, hi, found = _INF, -_INF, 0
+    for sign in (1.0, -1.0):
+        tx = chx * cos_b - sign * chy * sin_b
+        ty = sign * chx * sin_b + chy * cos_b
+        cr = qwx * ty - qwy * tx
+        ok = abs(cr) > 1e-15
+        lam = -(q0x * ty - q0y * tx) / (cr if ok else 1.0)
+        along = (q0x + lam * qwx) * tx + (q0y + lam * qwy) * ty
+        if ok and along >= tangent_len * (1 - 1e-12):
+            lo, hi, found = _min(lo, lam), _max(hi, lam), found + 1
+    wx, wy = q0x - cx, q0y - cy
+    a2 = qwx * qwx + qwy * qwy
+    b2 = 2.0 * (qwx * wx + qwy * wy)
+    c2 = (wx * wx + wy * wy) - radius * radius
+    disc = b2 * b2 - 4.0 * a2 * c2
+    root = math.sqrt(_max(disc, 0.0))
+    for sign in (1.0, -1.0):
+        lam = (-b2 + sign * root) / (2.0 * a2)
+        px, py = q0x + lam * qwx, q0y + lam * qwy
+        if disc >= 0 and px * (px - cx) + py * (py - cy) <= 1e-12:
+            lo, hi, found = _min(lo, lam), _max(hi, lam), found + 1
+    if found == 1:
+        probe = lo + 1e3
+        if _in_shadow(q0x + probe * qwx, q0y + probe * qwy, cx, cy, radius, cos_b):
+            hi = _INF
+        else:
+            lo = -_INF
+    if found == 0:
+        return _INF, -_INF
+    return lo, hi
+
+
+@_jit
+def _may_hide(sf, cx, cy, radius, fx, fy, rx, ry):
+    """Can the body at ``(cx, cy)`` (relative to the camera) hide part of segment ``sf``?
+
+    A conservative test, looser than ``fast._may_occlude`` (never false where that is
+    true), without its arc functions: the body must be nearer than the segment's farther
+    end, and (when the body and both ends lie ahead of the camera) the slopes ``lateral /
+    forward`` of the body's tangent rays must overlap those of the ends. A body it keeps
+    needlessly gets an exact shadow interval that misses the segment: no piece changes.
+    """
+    q0x, q0y, qwx, qwy = sf[6], sf[7], sf[8], sf[9]
+    e0x, e0y = q0x + sf[0] * qwx, q0y + sf[0] * qwy
+    e1x, e1y = q0x + sf[1] * qwx, q0y + sf[1] * qwy
+    far = math.sqrt(_max(e0x * e0x + e0y * e0y, e1x * e1x + e1y * e1y))
+    d2 = cx * cx + cy * cy
+    if math.sqrt(d2) - radius >= far * (1 + 1e-9) + 1e-12:
+        return False
+    a0, a1, ac = e0x * fx + e0y * fy, e1x * fx + e1y * fy, cx * fx + cy * fy
+    if not (a0 > 0 and a1 > 0 and ac > 1.001 * radius):
+        return True
+    l0, l1, lc = e0x * rx + e0y * ry, e1x * rx + e1y * ry, cx * rx + cy * ry
+    s0, s1 = l0 / a0, l1 / a1
+    root = radius * math.sqrt(_max(d2 - radius * radius, 0.0))
+    den = ac * ac - radius * radius
+    u0, u1 = (ac * lc - root) / den, (ac * lc + root) / den
+    margin = 1e-7 * (1.0 + u0 * u0 + u1 * u1 + s0 * s0 + s1 * s1)
+    return not (u1 < _min(s0, s1) - margin or u0 > _max(s0, s1) + margin)
+
+
+@_jit
+def _extent(poses, disks):
+    """Half side of a square around the origin holding every robot and disk."""
+    half = 1e-9
+    for b in range(poses.shape[0]):
+        for i in range(poses.shape[1]):
+            half = max(half, abs(poses[b, i, 0]), abs(poses[b, i, 1]))
+        for i in range(disks.shape[1]):
+            half = max(half, abs(disks[b, i, 0]), abs(disks[b, i, 1]))
+    return half * (1 + 1e-12)
+
+
+@_jit
+def _grid_cells(half, cell):
+    return max(1, min(int(2.0 * half / cell), 1024))
+
+
+@_jit
+def _build_grid(xy, half, cells):
+    """Counting sort of every trial's points ``xy`` ``(B, M, 2)`` into ``cells x cells``
+    cells over the square ``|x|, |y| <= half``: (start ``(B * cells^2 + 1,)``, indices),
+    indices ascending within a cell."""
+    batch, m = xy.shape[0], xy.shape[1]
+    size = 2.0 * half / cells
+    cell_of = np.empty(batch * m, np.int64)
+    count = np.zeros(batch * cells * cells + 1, np.int64)
+    for b in range(batch):
+        for i in range(m):
+            gx = min(max(int((xy[b, i, 0] + half) / size), 0), cells - 1)
+            gy = min(max(int((xy[b, i, 1] + half) / size), 0), cells - 1)
+            c = (b * cells + gy) * cells + gx
+            cell_of[b * m + i] = c
+            count[c + 1] += 1
+    for c in range(batch * cells * cells):
+        count[c + 1] += count[c]
+    fill = count[:-1].copy()
+    index = np.empty(batch * m, np.int64)
+    for j in range(batch * m):
+        c = cell_of[j]
+        index[fill[c]] = j % m
+        fill[c] += 1
+    return count, index
+
+
+@_jit
+def _candidates(out, b, xy, start, index, cells, half, ox, oy, fx, fy, rx, ry, extent,
+                rng, tan_w):
+    """Fill ``out`` with the (ascending) indices of the points of trial ``b`` whose circles
+    of radius ``extent`` may meet the view's field-of-view wedge within ``rng``; return
+    their number (``-1`` if ``out`` is too small)."""
+    size = 2.0 * half / cells
+    reach = rng + extent
+    if tan_w < _INF:  # bounding box of the sector: apex, arc ends, arc's axis extremes
+        cos_w = 1.0 / math.sqrt(1.0 + tan_w * tan_w)
+        ax, bx = rng * cos_w * (fx + tan_w * rx), rng * cos_w * (fx - tan_w * rx)
+        ay, by = rng * cos_w * (fy + tan_w * ry), rng * cos_w * (fy - tan_w * ry)
+        x0 = min(0.0, ax, bx, -rng if -fx >= cos_w else 0.0)
+        x1 = max(0.0, ax, bx, rng if fx >= cos_w else 0.0)
+        y0 = min(0.0, ay, by, -rng if -fy >= cos_w else 0.0)
+        y1 = max(0.0, ay, by, rng if fy >= cos_w else 0.0)
+        x0, x1, y0, y1 = ox + x0 - extent, ox + x1 + extent, oy + y0 - extent, oy + y1 + extent
+    else:
+        x0, x1, y0, y1 = ox - reach, ox + reach, oy - reach, oy + reach
+    gx0 = min(max(int((x0 + half) / size), 0), cells - 1)
+    gx1 = min(max(int((x1 + half) / size), 0), cells - 1)
+    gy0 = min(max(int((y0 + half) / size), 0), cells - 1)
+    gy1 = min(max(int((y1 + half) / size), 0), cells - 1)
+    slack = extent * math.sqrt(1.0 + tan_w * tan_w)
+    n = 0
+    for gy in range(gy0, gy1 + 1):
+        for gx in range(gx0, gx1 + 1):
+            c = (b * cells + gy) * cells + gx
+            for j in range(start[c], start[c + 1]):
+                i = index[j]
+                dx, dy = xy[b, i, 0] - ox, xy[b, i, 1] - oy
+                if dx * dx + dy * dy > reach * reach:
+                    continue
+                along = dx * fx + dy * fy
+                if along < -extent:
+                    continue
+                if tan_w < _INF and abs(dx * rx + dy * ry) - tan_w * along > slack:
+                    continue
+                if n == out.shape[0]:
+                    return -1
+                out[n] = i
+                n += 1
+    if (gx1 > gx0 or gy1 > gy0) and n > 1:  # several cells: restore index order
+        for a in range(1, n):
+            v = out[a]
+            k = a - 1
+            while k >= 0 and out[k] > v:
+                out[k + 1] = out[k]
+                k -= 1
+            out[k + 1] = v
+    return n
+
+
+@_jit
+def _disk_segments(sf, si, m, prm, d, item_colour, dx, dy, ox, oy, fx, fy, rx, ry):
+    """scanline.floor_disk_rows for one disk in one view: append its row segments to
+    ``sf``/``si`` from row ``m``; return the new count (-1: out of room)."""
+    res, focal, half = prm[P_RES], prm[P_FOCAL], prm[P_HALF]
+    ct, st = prm[P_CT], prm[P_ST]
+    radius = prm[P_DISK_R]
+    dz = prm[P_DISK_H] - prm[P_HEIGHT]
+    relx, rely = dx - ox, dy - oy
+    s0 = relx * fx + rely * fy
+    lat0 = relx * rx + rely * ry
+    s_lo = _max(s0 - radius, (prm[P_NEAR] + dz * st) / ct)
+    s_hi = _min(s0 + radius, (prm[P_FAR] + dz * st) / ct)
+    if not (s_lo < s_hi and dz < 0):
+        return m
+    dep_lo = s_lo * ct - dz * st
+    dep_hi = s_hi * ct - dz * st
+    first, last = _pixel_span(half + focal * (s_lo * st + dz * ct) / dep_lo,
+                              half + focal * (s_hi * st + dz * ct) / dep_hi, res)
+    if first > last or not abs(lat0) - radius <= prm[P_TAN_HALF] * dep_hi:
+        return m
+    for j in range(first, last + 1):
+        q = ((j + 0.5) - half) / focal
+        t = dz / (q * ct - st)
+        s_row = t * (ct + q * st)
+        half_chord2 = prm[P_DISK_R2] - (s_row - s0) * (s_row - s0)
+        if not (half_chord2 > 0 and t > 0):
+            continue
+        if m == sf.shape[0]:
+            return -1
+        half_chord = math.sqrt(half_chord2)
+        sf[m, 0], sf[m, 1] = lat0 - half_chord, lat0 + half_chord
+        sf[m, 2], sf[m, 3], sf[m, 4], sf[m, 5] = 0.0, 1.0, t, 0.0
+        sf[m, 6], sf[m, 7], sf[m, 8], sf[m, 9] = s_row * fx, s_row * fy, rx, ry
+        si[m, 0], si[m, 1], si[m, 2], si[m, 3] = j, d, -1, item_colour
+        m += 1
+    return m
+
+
+@_jit
+def _part_segments(sf, si, m, prm, parts, p, k, robot, normal, frame):
+    """scanline.part_rows for one part of robot ``k`` (pose ``robot``) in one view
+    (``frame``: origin, right, axis, up as 12 floats; ``normal``: cos and sin of the
+    part's azimuth in the world): append its row segments."""
+    res, focal, half, near, far = (prm[P_RES], prm[P_FOCAL], prm[P_HALF], prm[P_NEAR],
+                                   prm[P_FAR])
+    body_radius = prm[P_ROBOT_R]
+    ox, oy, oz = frame[0], frame[1], frame[2]
+    rtx, rty, rtz = frame[3], frame[4], frame[5]
+    axx, axy, axz = frame[6], frame[7], frame[8]
+    upx, upy, upz = frame[9], frame[10], frame[11]
+    nx, ny = normal[0], normal[1]
+    tx, ty = robot[0] + body_radius * nx, robot[1] + body_radius * ny
+    if not (ox - tx) * nx + (oy - ty) * ny > 0:
+        return m
+    tgx, tgy, tgz = -ny, nx, 0.0
+    relx, rely, relz = tx - ox, ty - oy, 0.0 - oz
+    m1, m2, ca, sa, hl, hw = parts[p, 1], parts[p, 2], parts[p, 3], parts[p, 4], parts[p, 5], parts[p, 6]
+    ymin, ymax = _INF, -_INF
+    xpmin, xpmax, ypmin, ypmax = _INF, -_INF, _INF, -_INF
+    any_front, all_front = False, True
+    for corner in range(4):
+        s0 = 1.0 if corner < 2 else -1.0
+        s1 = 1.0 if corner % 2 == 0 else -1.0
+        c1 = (m1 + s0 * hl * ca) - s1 * hw * sa
+        c2 = (m2 + s0 * hl * sa) + s1 * hw * ca
+        px_, py_, pz_ = relx + c1 * tgx, rely + c1 * tgy, (relz + c1 * tgz) + c2
+        yc = _dot3(px_, py_, pz_, axx, axy, axz)
+        xc = _dot3(px_, py_, pz_, rtx, rty, rtz)
+        zc = _dot3(px_, py_, pz_, upx, upy, upz)
+        ymin = _min(ymin, yc)
+        if yc > near:
+            any_front = True
+        else:
+            all_front = False
+        u = half + focal * xc / yc
+        w = half + focal * zc / yc
+        xpmin, xpmax = _min(xpmin, u), _max(xpmax, u)
+        ypmin, ypmax = _min(ypmin, w), _max(ypmax, w)
+    if not (any_front and ymin <= far):
+        return m
+    if not all_front:
+        xpmin, xpmax, ypmin, ypmax = -_INF, _INF, -_INF, _INF
+    first, last = _pixel_span(ypmin, ypmax, res)
+    c_first, c_last = _pixel_span(xpmin, xpmax, res)
+    if first > last or c_first > c_last:
+        return m
+    big_a = _dot3(relx, rely, relz, upx, upy, upz)
+    big_b = _dot3(relx, rely, relz, axx, axy, axz)
+    e1u = _dot3(tgx, tgy, tgz, upx, upy, upz)
+    e1a = _dot3(tgx, tgy, tgz, axx, axy, axz)
+    x0 = _dot3(relx, rely, relz, rtx, rty, rtz)
+    xw = _dot3(tgx, tgy, tgz, rtx, rty, rtz)
+    lo4, hi4 = _outline_window(relx, rely, tgx, tgy, robot[0] - ox, robot[1] - oy,
+                               body_radius)
+    for j in range(first, last + 1):
+        q = ((j + 0.5) - half) / focal
+        gamma = big_a - q * big_b
+        alpha = e1u - q * e1a
+        beta = upz - q * axz
+        good = abs(beta) > 1e-12
+        if not good:
+            continue
+        k0, k1 = -gamma / beta, -alpha / beta
+        lo1, hi1 = _linear_window(-m1 * ca + (k0 - m2) * sa, ca + k1 * sa, -hl, hl)
+        lo2, hi2 = _linear_window(m1 * sa + (k0 - m2) * ca, -sa + k1 * ca, -hw, hw)
+        y0 = big_b + k0 * axz
+        yw = e1a + k1 * axz
+        lo3, hi3 = _linear_window(y0, yw, near, far)
+        lam0 = _max(_max(lo1, lo2), _max(lo3, lo4))
+        lam1 = _min(_min(hi1, hi2), _min(hi3, hi4))
+        if not lam0 < lam1:
+            continue
+        if m == sf.shape[0]:
+            return -1
+        sf[m, 0], sf[m, 1], sf[m, 2], sf[m, 3], sf[m, 4], sf[m, 5] = lam0, lam1, x0, xw, y0, yw
+        sf[m, 6], sf[m, 7], sf[m, 8], sf[m, 9] = relx, rely, tgx, tgy
+        si[m, 0], si[m, 1], si[m, 2], si[m, 3] = j, -(k + 1), k, int(parts[p, 7])
+        m += 1
+    return m
+
+
+@_jit
+def _runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, hi):
+    """Occlusion and columns (fast.runs, scanline.visible_pieces / piece_columns) of the
+    view's segments: append the visible runs to ``ri``; return their number (-1: full)."""
+    res, focal, half, radius = prm[P_RES], prm[P_FOCAL], prm[P_HALF], prm[P_ROBOT_R]
+    ox, oy, rx, ry = frame[0], frame[1], frame[3], frame[4]
+    fx, fy = -ry, rx
+    r = 0
+    for s in range(n_seg):
+        owner = si[s, 2]
+        a = 0
+        for t in range(n_occ):
+            k = occ[t]
+            if k == own or k == owner:
+                continue
+            cx, cy = trial_xy[k, 0] - ox, trial_xy[k, 1] - oy
+            if not _may_hide(sf[s], cx, cy, radius, fx, fy, rx, ry):
+                continue
+            l_, h_ = _shadow_interval(sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9], cx, cy, radius)
+            # insert by lo, after equal ones (numpy's argsort is stable on short rows)
+            i = a
+            while i > 0 and lo[i - 1] > l_:
+                lo[i], hi[i] = lo[i - 1], hi[i - 1]
+                i -= 1
+            lo[i], hi[i] = l_, h_
+            a += 1
+        lam0, lam1 = sf[s, 0], sf[s, 1]
+        x0, xw, y0, yw = sf[s, 2], sf[s, 3], sf[s, 4], sf[s, 5]
+        reach = -_INF
+        for piece in range(a + 1):
+            start = lam0 if piece == 0 else reach
+            if piece < a:
+                end = -_INF if math.isinf(lo[piece]) else lo[piece]
+                reach = _max(reach, hi[piece])
+            else:
+                end = lam1
+            start, end = _max(start, lam0), _min(end, lam1)
+            if not start < end:
+                continue
+            pa = half + focal * (x0 + start * xw) / (y0 + start * yw)
+            pb = half + focal * (x0 + end * xw) / (y0 + end * yw)
+            if math.isnan(pa) or math.isnan(pb):
+                continue
+            first, last = _pixel_span(_min(pa, pb), _max(pa, pb), res)
+            if first > last:
+                continue
+            if r == ri.shape[0]:
+                return -1
+            ri[r, 0], ri[r, 1], ri[r, 2], ri[r, 3], ri[r, 4] = si[s, 0], first, last, si[s, 1], si[s, 3]
+            r += 1
+    return r
+
+
+@_jit
+def _stable_order(key, order):
+    """``order`` = the stable argsort of ``key`` (insertion sort: runs come mostly in
+    order already, and there are few of them)."""
+    for i in range(key.shape[0]):
+        v = key[i]
+        k = i - 1
+        while k >= 0 and key[order[k]] > v:
+            order[k + 1] = order[k]
+            k -= 1
+        order[k + 1] = i
+
+
+@_jit
+def _find(parent, i):
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]
+        i = parent[i]
+    return i
+
+
+@_jit
+def _union(parent, a, b):
+    ra, rb = _find(parent, a), _find(parent, b)
+    if ra != rb:
+        if ra < rb:
+            parent[rb] = ra
+        else:
+            parent[ra] = rb
+
+
+@_jit
+def _rect_extent(ri, order, members, ca, sa):
+    """Extents of a blob's run end points rotated by (cos, sin): x0, x1, y0, y1."""
+    x0, x1, y0, y1 = _INF, -_INF, _INF, -_INF
+    for side in (1, 2):
+        for m in members:
+            run = order[m]
+            px, py = float(ri[run, side]), float(ri[run, 0])
+            x = px * ca - py * sa
+            y = px * sa + py * ca
+            x0, x1 = _min(x0, x), _max(x1, x)
+            y0, y1 = _min(y0, y), _max(y1, y)
+    return x0, x1, y0, y1
+
+
+@_jit
+def _rectangle_search(ri, order, members, angles):
+    """vrep_blob.rectangle_search for one blob: orientation, cx, cy, w, h [px].
+
+    ``angles`` ``(4, 5, 5, 5, 5)``: every angle the search can try, indexed by its path
+    (coarse angle, then per refinement 0 = stayed or 1-4 = offset -2, -1, +1, +2), as
+    ``(cos, sin, cos(-a), sin(-a), a)`` computed by numpy with the search's own arithmetic
+    (``angle_table``), so no sine is evaluated here."""
+    x0, x1, y0, y1 = _rect_extent(ri, order, members, 1.0, 0.0)
+    w, h = x1 - x0, y1 - y0
+    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+    angle = 0.0
+    if w > 0 and h > 0:
+        path = np.zeros(4, np.int64)
+        best_s = _INF
+        for k in range(4):
+            t = angles[k, 0, 0, 0]
+            ex0, ex1, ey0, ey1 = _rect_extent(ri, order, members, t[0], t[1])
+            area = (ex1 - ex0) * (ey1 - ey0)
+            if area < best_s:
+                path[0], best_s = k, area
+        for stage in range(1, 4):
+            best_o = 0
+            for o in range(1, 5):
+                path[stage] = o
+                t = angles[path[0], path[1], path[2], path[3]]
+                ex0, ex1, ey0, ey1 = _rect_extent(ri, order, members, t[0], t[1])
+                area = (ex1 - ex0) * (ey1 - ey0)
+                if area < best_s:
+                    best_o, best_s = o, area
+            path[stage] = best_o
+        t = angles[path[0], path[1], path[2], path[3]]
+        ex0, ex1, ey0, ey1 = _rect_extent(ri, order, members, t[0], t[1])
+        mx, my = (ex0 + ex1) / 2, (ey0 + ey1) / 2
+        cb, sb = t[2], t[3]
+        angle, w, h = t[4], ex1 - ex0, ey1 - ey0
+        cx, cy = mx * cb - my * sb, mx * sb + my * cb
+    return -angle, cx + 0.5, cy + 0.5, w, h
+
+
+def angle_table(coarse: float) -> np.ndarray:
+    """The ``angles`` table of :func:`_rectangle_search`, built with exactly the float
+    operations of ``vrep_blob.rectangle_search`` (so the kernel's angles are its angles)."""
+    offsets = np.array([-2.0, -1.0, 1.0, 2.0])
+    out = np.zeros((4, 5, 5, 5, 5))
+    base = coarse * np.arange(4.0) * 1.0
+    steps = [coarse / 3.0]
+    steps += [steps[0] / 3.0, steps[0] / 3.0 / 3.0]
+    angle = np.empty((4, 5, 5, 5))
+    angle[:] = base[:, None, None, None]
+    for stage, step in enumerate(steps):
+        index = [slice(None)] * 4
+        for o in range(1, 5):
+            index[stage + 1] = o
+            prev = list(index)
+            prev[stage + 1] = 0
+            # every later stage starts from this stage's result
+            angle[tuple(index)] = angle[tuple(prev)] + step * offsets[o - 1]
+    out[..., 0], out[..., 1] = np.cos(angle), np.sin(angle)
+    out[..., 2], out[..., 3] = np.cos(-angle), np.sin(-angle)
+    out[..., 4] = angle
+    return out
+
+
+@_jit
+def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, rows):
+    """runs.blobs_from_runs + vrep_blob.pack_blobs for one view's runs ``ri[:n_runs]``:
+    write its blobs, largest first, into the output slots of view (b, n)."""
+    out_f, out_colour, out_source, out_valid, out_count = out
+    res = prm[P_RES]
+    ires = int(res)
+    slots = out_valid.shape[2]
+    if n_runs == 0:
+        return
+    key, order, parent, label, members = (work[0, :n_runs], work[1, :n_runs],
+                                          work[2, :n_runs], work[3, :n_runs], work[4, :n_runs])
+    for i in range(n_runs):
+        key[i] = ri[i, 0] * (ires + 2) + ri[i, 1]
+        parent[i] = i
+    _stable_order(key, order)
+    row_start, row_end = rows[0], rows[1]
+    row_start[:] = -1
+    reach = 0
+    for i in range(n_runs):
+        run = order[i]
+        row = ri[run, 0]
+        if row_start[row] < 0:
+            row_start[row] = i
+            reach = ri[run, 2]
+        else:
+            if ri[run, 1] <= reach + 1:
+                _union(parent, i - 1, i)
+            reach = max(reach, ri[run, 2])
+        row_end[row] = i + 1
+    for i in range(n_runs):
+        run = order[i]
+        row = ri[run, 0]
+        if row == 0 or row_start[row - 1] < 0:
+            continue
+        c0, c1 = ri[run, 1], ri[run, 2]
+        for j in range(row_start[row - 1], row_end[row - 1]):
+            below = order[j]
+            if ri[below, 1] > c1 + 1:
+                break
+            if ri[below, 2] >= c0 - 1:
+                _union(parent, i, j)
+    label[:] = -1
+    n_blobs = 0
+    for i in range(n_runs):
+        root = _find(parent, i)
+        if label[root] < 0:
+            label[root] = n_blobs
+            n_blobs += 1
+        label[i] = label[root]
+    # runs grouped by blob (sorted order kept within a blob)
+    start = np.zeros(n_blobs + 1, np.int64)
+    for i in range(n_runs):
+        start[label[i] + 1] += 1
+    for k in range(n_blobs):
+        start[k + 1] += start[k]
+    fill = start[:-1].copy()
+    for i in range(n_runs):
+        members[fill[label[i]]] = i
+        fill[label[i]] += 1
+    size = np.zeros(n_blobs)
+    for i in range(n_runs):
+        run = order[i]
+        size[label[i]] += float(ri[run, 2] - ri[run, 1] + 1)
+    rank = np.empty(n_blobs, np.int64)
+    _stable_order(-size, rank)
+    out_count[b, n] = n_blobs
+    for slot in range(min(n_blobs, slots)):
+        k = rank[slot]
+        mem = members[start[k]:start[k + 1]]
+        orient, cx, cy, w, h = _rectangle_search(ri, order, mem, angles)
+        # colour of the pixel the script reads: the last run at or left of it in its row
+        pi = int(_min(_max(np.trunc(cx), 0.0), res - 1.0))
+        pj = int(_min(_max(np.trunc(cy), 0.0), res - 1.0))
+        colour = 0
+        if row_start[pj] >= 0:
+            pos = -1
+            for j in range(row_start[pj], row_end[pj]):
+                if ri[order[j], 1] <= pi:
+                    pos = j
+            if pos >= 0 and ri[order[pos], 2] >= pi:
+                colour = ri[order[pos], 4]
+        # dominant source: most pixels, ties to the lowest index (disks before robots)
+        best_index, best_weight, has_robot = -1, -1.0, False
+        for a in range(mem.shape[0]):
+            item = ri[order[mem[a]], 3]
+            index = item if item >= 0 else n_disks + (-item - 1)
+            if item < 0:
+                has_robot = True
+            weight = 0.0
+            for c in range(mem.shape[0]):
+                if ri[order[mem[c]], 3] == item:
+                    weight += float(ri[order[mem[c]], 2] - ri[order[mem[c]], 1] + 1)
+            if weight > best_weight or (weight == best_weight and index < best_index):
+                best_index, best_weight = index, weight
+        source = best_index if best_index < n_disks else -(best_index - n_disks + 1)
+        if prm[P_PAPER_RULE] > 0 and not has_robot:
+            orient = 0.0
+        out_valid[b, n, slot] = True
+        out_f[0, b, n, slot] = size[k] / (res * res)
+        out_f[1, b, n, slot] = orient
+        out_f[2, b, n, slot] = cx / res
+        out_f[3, b, n, slot] = cy / res
+        out_f[4, b, n, slot] = w / res
+        out_f[5, b, n, slot] = h / res
+        out_colour[b, n, slot] = colour
+        out_source[b, n, slot] = source
+
+
+@_jit
+def _view(v, poses, disks, collected, prm, parts, normals, angles, grids, bufs, out):
+    """One view's blobs; returns False when a buffer was too small (caller grows them)."""
+    sf, si, ri, cand_d, cand_r, lo, hi, work, rows = bufs
+    d_start, d_index, r_start, r_index, half, d_cells, r_cells = grids
+    robots = poses.shape[1]
+    b, n = v // robots, v % robots
+    x, y, th = poses[b, n, 0], poses[b, n, 1], poses[b, n, 2]
+    c, s = math.cos(th), math.sin(th)
+    ct, st = prm[P_CT], prm[P_ST]
+    ox, oy = x + prm[P_OFFSET] * c, y + prm[P_OFFSET] * s
+    frame = (ox, oy, prm[P_HEIGHT], s, -c, 0.0,  # origin, right (camera_frames)
+             ct * c - st * 0.0, ct * s - st * 0.0, ct * 0.0 - st * 1.0,  # axis
+             st * c + ct * 0.0, st * s + ct * 0.0, st * 0.0 + ct * 1.0)  # up
+    tan_w = prm[P_TAN_WEDGE]
+    n_d = _candidates(cand_d, b, disks, d_start, d_index, d_cells, half, ox,
+                      oy, c, s, s, -c, prm[P_DISK_R], prm[P_FLOOR_RANGE], tan_w)
+    if n_d < 0:
+        return False
+    m = 0
+    for a in range(n_d):
+        d = cand_d[a]
+        colour = 1 if collected[b, d] else 2  # COLOUR_RED, COLOUR_GREEN
+        m = _disk_segments(sf, si, m, prm, d, colour, disks[b, d, 0], disks[b, d, 1], ox, oy,
+                           c, s, s, -c)
+        if m < 0:
+            return False
+    n_r = 0
+    if robots > 1:
+        n_r = _candidates(cand_r, b, poses, r_start, r_index, r_cells, half,
+                          ox, oy, c, s, s, -c, prm[P_REACH], prm[P_ROBOT_RANGE], tan_w)
+        if n_r < 0:
+            return False
+        for a in range(n_r):
+            k = cand_r[a]
+            if k == n:
+                continue
+            for p in range(parts.shape[0]):
+                m = _part_segments(sf, si, m, prm, parts, p, k, poses[b, k], normals[b, k, p],
+                                   frame)
+                if m < 0:
+                    return False
+    r = _runs(sf, si, m, ri, prm, n, cand_r, n_r, poses[b], frame, lo, hi)
+    if r < 0:
+        return False
+    _blobs(ri, r, prm, angles, disks.shape[1], b, n, out, work, rows)
+    return True
+
+
+def _buffers(segments, runs, disks, robots, res):
+    return (np.empty((segments, _SEG_F)), np.empty((segments, _SEG_I), np.int64),
+            np.empty((runs, _RUN_I), np.int64), np.empty(disks, np.int64),
+            np.empty(robots, np.int64), np.empty(robots + 1), np.empty(robots + 1),
+            np.empty((5, runs), np.int64), np.empty((2, res + 1), np.int64))
+
+
+_buffers_jit = _jit(_buffers)
+
+
+@nb.njit(cache=True, error_model="numpy", parallel=True)
+def observe(poses, disks, collected, prm, parts, angles, out, chunks):
+    """Every view's blobs into the output arrays ``out``: ``(6, B, N, K)`` floats (size,
+    orientation, x, y, width, height), ``(B, N, K)`` colour (int8), source (int32) and
+    valid, and ``(B, N)`` count; they start as ``BlobObservation.empty``. Views are
+    processed in ``chunks`` parallel chunks, each with its own work buffers."""
+    batch, robots = poses.shape[0], poses.shape[1]
+    half = _extent(poses, disks)
+    d_cells, r_cells = _grid_cells(half, prm[P_DISK_CELL]), _grid_cells(half, prm[P_ROBOT_CELL])
+    grids = (*_build_grid(disks, half, d_cells), *_build_grid(poses, half, r_cells), half,
+             d_cells, r_cells)
+    normals = np.empty((batch, robots, parts.shape[0], 2))
+    for b in nb.prange(batch):
+        for k in range(robots):
+            for p in range(parts.shape[0]):
+                az = poses[b, k, 2] + parts[p, 0]
+                normals[b, k, p, 0], normals[b, k, p, 1] = math.cos(az), math.sin(az)
+    n_views = batch * robots
+    chunks = max(1, min(n_views, chunks))
+    for chunk in nb.prange(chunks):
+        segments, runs = 256, 512
+        bufs = _buffers_jit(segments, runs, disks.shape[1], robots, int(prm[P_RES]))
+        v = chunk * n_views // chunks
+        stop = (chunk + 1) * n_views // chunks
+        while v < stop:
+            if _view(v, poses, disks, collected, prm, parts, normals, angles, grids, bufs,
+                     out):
+                v += 1
+            else:
+                segments, runs = 2 * segments, 2 * runs
+                bufs = _buffers_jit(segments, runs, disks.shape[1], robots, int(prm[P_RES]))
