@@ -21,6 +21,7 @@ from .recording import Recorder, RecordSpec, scene_meta
 from .results import BatchResult
 from .rng import TrialRandom, trial_seeds
 from .scenario import Scenario
+from .timing import StageTimer
 from .world import WorldState, initial_state
 
 #: Tag that separates the controller's random streams from the world's.
@@ -49,6 +50,8 @@ class Simulation:
         self.trial_ids = (np.arange(self.seeds.size) if trial_ids is None
                           else np.asarray(trial_ids))
         self.record_spec = record
+        #: Optional per-stage timer (:class:`~swarmforage.timing.StageTimer`); None: off.
+        self.timer: StageTimer | None = None
         self.dt = scenario.physics.dt
         self.camera = make_camera(scenario.camera)
         self._controller_factory = controller_factory
@@ -81,12 +84,17 @@ class Simulation:
     def sense(self) -> Observation:
         """Every robot's proximity readings and camera blobs in the current state."""
         sc, s = self.scenario, self.state
+        timer = self.timer
         proximity = read_proximity(s.poses, sc.proximity, sc.arena.half, sc.robots.radius,
                                    self.rng, s.step)
+        if timer is not None:
+            timer.lap("sense: proximity")
         blobs = self.camera.observe(CameraScene(
             poses=s.poses, disks_xy=s.disks_xy, collected=s.collected,
             disk_radius=sc.disks.radius, disk_height=sc.disks.height,
             robot_radius=sc.robots.radius))
+        if timer is not None:
+            timer.lap("sense: camera")
         return Observation(time=self.time, step=s.step, proximity=proximity,
                            no_detection=sc.proximity.no_detection, blobs=blobs,
                            wheels=s.wheels)
@@ -113,15 +121,26 @@ class Simulation:
     def step(self) -> Observation:
         """One control step for the whole batch: sense -> decide -> act -> record.
         Returns the observation the controller decided on."""
+        timer = self.timer
+        if timer is not None:
+            timer.start()
         obs = self.sense()
         action = self.controller.act(obs)
+        if timer is not None:
+            timer.lap("decide")
         if self.recorder is not None:
             self.recorder.add(self.time, self.state.step, self.state.poses, self.state.wheels,
                               action.state, obs.proximity, obs.blobs)
+        if timer is not None:
+            timer.lap("record")
         self.state.controller_state = action.state
         self.act(action.wheels)
+        if timer is not None:
+            timer.lap("act")
         self.state.step += 1
         self._counts.append(self.state.collected_count.astype(np.int16))
+        if timer is not None:
+            timer.lap("record")
         return obs
 
     # -- whole trials ----------------------------------------------------------------------

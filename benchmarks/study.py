@@ -1,0 +1,53 @@
+"""The paper's study as the targets state it: simulation alone on a pool of workers, and
+``swarmforage reproduce`` end to end (a fresh process: import, kernels, figures)."""
+
+from __future__ import annotations
+
+import multiprocessing
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+from swarmforage.experiment import PAPER_SCENARIOS, plan, simulate_batch
+from swarmforage.scenario import load_scenario
+
+
+def _study_batches():
+    return plan([load_scenario(name) for name in PAPER_SCENARIOS])
+
+
+def robot_steps() -> int:
+    """Robot-steps of the whole study (both scenarios, 4 rounds x 10 trials)."""
+    return sum(len(b.trials) * b.scenario.robots.count
+               * round(b.scenario.run.duration / b.scenario.physics.dt)
+               for b in _study_batches())
+
+
+def simulated_trial_seconds() -> float:
+    """Simulated seconds summed over the study's trials."""
+    return sum(len(b.trials) * b.scenario.run.duration for b in _study_batches())
+
+
+def simulate(workers: int = 2) -> float:
+    """Wall seconds to simulate every batch of the study on ``workers`` processes (forked
+    after a warm-up here, so workers inherit loaded kernels; what ``reproduce`` does,
+    without writing results)."""
+    batches = _study_batches()
+    biggest = sorted(batches, key=lambda b: -b.work)
+    simulate_batch(biggest[-1])  # warm-up in the parent: kernels load before the fork
+    context = multiprocessing.get_context("fork" if sys.platform == "linux" else "spawn")
+    start = time.perf_counter()
+    with ProcessPoolExecutor(workers, mp_context=context) as pool:
+        list(pool.map(simulate_batch, biggest))
+    return time.perf_counter() - start
+
+
+def reproduce_end_to_end() -> float:
+    """Wall seconds of ``swarmforage reproduce`` in a fresh interpreter, figures included."""
+    with tempfile.TemporaryDirectory() as out:
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "swarmforage.cli", "reproduce", "--out",
+                        f"{out}/paper"], check=True, stdout=subprocess.DEVNULL)
+        return time.perf_counter() - start
