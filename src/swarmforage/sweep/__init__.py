@@ -1,0 +1,19 @@
+"""Parameter sweeps: a base scenario, the keys to vary, run as tasks on a Dask cluster.
+
+- :mod:`.spec`: the sweep file and its expansion into cells (validated scenarios);
+- :mod:`.tasks`: cells cut into batches of trials, what a worker runs;
+- :mod:`.runner`: the Dask client (a local cluster or a running one), progress, failures;
+- :mod:`.dataset`: the results folder, one Parquet dataset partitioned by cell;
+- :mod:`.report`, :mod:`.figures`: the summary tables and the figure.
+
+``swarmforage sweep SWEEP.toml`` runs one; docs/sweeps.md describes the file and the folder.
+"""
+
+from __future__ import annotations
+
+from .dataset import SweepResults, load_sweep_results, read_trials
+from .runner import SweepRun, run_sweep
+from .spec import Cell, Sweep, load_sweep, sweep_from_dict
+
+__all__ = ["Cell", "Sweep", "SweepResults", "SweepRun", "load_sweep", "load_sweep_results",
+           "read_trials", "run_sweep", "sweep_from_dict"]

@@ -1,0 +1,214 @@
+"""Running a sweep on a Dask cluster: a local one started for the sweep, or a running one.
+
+The client submits every unfinished task, and saves each task's rows the moment its result
+arrives (:func:`~swarmforage.sweep.dataset.write_task`). Workers only simulate and return
+rows: results are small (a few hundred bytes a trial), so gathering them costs nothing,
+and with one writer the results folder is wherever the command runs: workers of a remote
+cluster need swarmforage installed, not a shared filesystem, and a worker that runs a task
+twice (Dask reruns the tasks of a worker that died) writes nothing twice. What a kill of
+the command can lose is the tasks in flight; rerunning it simulates only those.
+"""
+
+from __future__ import annotations
+
+import logging
+import traceback
+from collections.abc import Iterator
+from contextlib import contextmanager, nullcontext
+from dataclasses import dataclass, field
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from rich.console import Console
+from rich.progress import (BarColumn, Progress, ProgressColumn, TextColumn, TimeElapsedColumn,
+                           TimeRemainingColumn)
+from rich.text import Text
+
+from ..errors import ConfigError
+from ..storage import ResultsDir, slug
+from .dataset import SweepResults, has_task, read_trials, sweep_manifest, write_task
+from .spec import Sweep, load_sweep
+from .tasks import Task, plan_tasks, run_task, task_rows
+
+if TYPE_CHECKING:
+    from distributed import Client, Future
+
+#: Seconds to wait for a running scheduler to answer before giving up.
+CONNECT_TIMEOUT = 20
+
+
+@dataclass
+class TaskFailure:
+    """A task that raised: where it sits in the sweep and the worker's traceback."""
+
+    task: Task
+    traceback: str
+
+    def __str__(self) -> str:
+        return f"task {self.task.describe()} failed:\n{self.traceback.rstrip()}"
+
+
+@dataclass
+class SweepRun:
+    """What :func:`run_sweep` did: ``tasks`` in all, ``skipped`` (saved by an earlier run),
+    ``ran`` and the ``failures``; the folder is complete only without failures."""
+
+    path: Path
+    tasks: int
+    skipped: int
+    ran: int = 0
+    failures: list[TaskFailure] = field(default_factory=list)
+
+
+def run_sweep(sweep: Sweep | str | Path, out: str | Path | None = None, *,
+              scheduler: str | None = None, workers: int = 2, overwrite: bool = False,
+              figures: bool = True, progress: bool = False) -> SweepRun:
+    """Run every task of ``sweep`` (a :class:`Sweep`, a sweep file or a built-in name) into
+    the results folder ``out`` (default ``results/<sweep name>``), then write its report.
+
+    ``scheduler``: the address of a running Dask scheduler (``tcp://host:8786``); without
+    it a ``LocalCluster`` of ``workers`` processes (one thread each) is started and stopped.
+    Rerunning into the same folder skips the finished tasks (the sweep must be the same;
+    ``overwrite`` deletes an earlier one). A task that raises is reported with its cell's
+    parameters and its traceback, and the others go on; the result lists the failures.
+    ``progress`` shows on stderr a progress bar, the Dask dashboard's address and each
+    failure as it happens.
+    """
+    sweep = sweep if isinstance(sweep, Sweep) else load_sweep(sweep)
+    if workers < 1:
+        raise ConfigError("workers", f"{workers} is out of range", allowed="1 <= value",
+                          source="--workers")
+    tasks = plan_tasks(sweep)
+    out = Path(out) if out is not None else Path("results") / slug(sweep.name)
+    console = Console(stderr=True, quiet=not progress, soft_wrap=True)  # greppable lines
+    # Connect before writing anything (a wrong address writes nothing), but only if there
+    # is something to run: a finished sweep is only reported again.
+    todo = tasks if overwrite else [t for t in tasks if not has_task(out, t)]
+    with dask_client(scheduler, workers) if todo else nullcontext() as client:
+        folder = ResultsDir.create(out, sweep_manifest(sweep, tasks), resume=not overwrite,
+                                   overwrite=overwrite)
+        outcome = SweepRun(folder.path, len(tasks), len(tasks) - len(todo))
+        if todo:
+            console.print(dashboard_text(client))
+            if outcome.skipped:
+                console.print(f"{outcome.skipped} of {len(tasks)} tasks are saved already: "
+                              "running the others")
+            _execute(client, todo, folder.path, outcome, _SweepBar(sweep, tasks, todo, console))
+    if outcome.failures:
+        return outcome
+    from .report import write_sweep_report  # matplotlib loads only here
+    write_sweep_report(SweepResults(folder.path, folder.manifest, read_trials(folder.path)),
+                       figures=figures)
+    folder.mark_complete(_now())
+    return outcome
+
+
+def _now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+
+@contextmanager
+def dask_client(scheduler: str | None, workers: int) -> Iterator[Client]:
+    """A client of the scheduler at address ``scheduler``, or of a ``LocalCluster`` of
+    ``workers`` processes with one thread each (the core is vectorised numpy: threads would
+    contend for the GIL) that is shut down on exit."""
+    from distributed import Client, LocalCluster  # Dask loads only to run a sweep
+    if scheduler is None:
+        # Its workers' own logs stay quiet: the sweep reports failures itself, with the cell.
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                          silence_logs=logging.CRITICAL) as cluster, Client(cluster) as client:
+            yield client
+        return
+    try:
+        client = Client(scheduler, timeout=CONNECT_TIMEOUT)
+    except (OSError, ValueError) as err:
+        raise ConfigError("scheduler", f"no Dask scheduler answered at {scheduler} ({err})",
+                          allowed="the address a running `dask scheduler` prints, e.g. "
+                                  "tcp://10.0.0.5:8786", source="--scheduler") from None
+    with client:
+        yield client
+
+
+def dashboard_text(client: Client) -> str:
+    """Where the cluster's Dask dashboard is, or why there is none: without bokeh the
+    scheduler serves only a page asking for it, so bokeh is checked on the scheduler."""
+    import importlib.util
+    if "dashboard" not in client.scheduler_info()["services"]:
+        return "Dask dashboard: none (the scheduler runs without one)"
+    if not client.run_on_scheduler(lambda: importlib.util.find_spec("bokeh") is not None):
+        return ("Dask dashboard: none (the scheduler has no bokeh; `pip install "
+                "'bokeh>=3.1'` where it runs to get one)")
+    return f"Dask dashboard: {client.dashboard_link}"
+
+
+def _execute(client: Client, todo: list[Task], folder: Path, outcome: SweepRun,
+             bar: "_SweepBar") -> None:
+    """Submit ``todo`` and save each result as it arrives; record the failures."""
+    from distributed import as_completed
+    futures = {client.submit(run_task, t.batch,
+                             key=f"swarmforage-{t.cell.index}-{t.name}"): t for t in todo}
+    with bar:
+        for future in as_completed(futures):
+            task = futures.pop(future)
+            if future.status == "finished":
+                write_task(folder, task, task_rows(task, future.result()))
+                outcome.ran += 1
+            else:
+                failure = TaskFailure(task, _traceback(future))
+                outcome.failures.append(failure)
+                bar.console.print(f"[red]{failure}[/]", markup=True, highlight=False)
+            bar.finished(task)
+            future.release()
+
+
+def _traceback(future: Future) -> str:
+    """The worker's traceback of a failed future (or why it has none: cancelled)."""
+    if future.status == "cancelled":
+        return "cancelled: the scheduler dropped it (was the cluster shut down?)"
+    error = future.exception()
+    return "".join(traceback.format_exception(type(error), error, future.traceback()))
+
+
+class _RateColumn(ProgressColumn):
+    """Trials per second, from rich's recent-progress speed estimate."""
+
+    def render(self, task) -> Text:
+        return Text("" if task.speed is None else f"{task.speed:.2f} trials/s")
+
+
+class _SweepBar:
+    """A rich progress bar on stderr over trials, with cells done (a cell is done when its
+    last task is saved or has failed)."""
+
+    def __init__(self, sweep: Sweep, tasks: list[Task], todo: list[Task],
+                 console: Console) -> None:
+        self.console = console
+        self._left = {c.index: 0 for c in sweep.cells}
+        for t in todo:
+            self._left[t.cell.index] += 1
+        self._cells = len(sweep.cells)
+        self.progress = Progress(TextColumn("sweep"), BarColumn(),
+                                 TextColumn("{task.completed}/{task.total} trials"),
+                                 TextColumn("{task.fields[cells]}"), _RateColumn(),
+                                 TimeElapsedColumn(), TextColumn("ETA"),
+                                 TimeRemainingColumn(), console=console,
+                                 disable=console.quiet)
+        self.task = self.progress.add_task(
+            "", total=sum(t.trials for t in tasks), cells=self._cells_text(),
+            completed=sum(t.trials for t in tasks) - sum(t.trials for t in todo))
+
+    def _cells_text(self) -> str:
+        done = sum(1 for left in self._left.values() if left == 0)
+        return f"{done}/{self._cells} cells"
+
+    def finished(self, task: Task) -> None:
+        self._left[task.cell.index] -= 1
+        self.progress.update(self.task, advance=task.trials, cells=self._cells_text())
+
+    def __enter__(self) -> "_SweepBar":
+        self.progress.start()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.progress.stop()

@@ -1,0 +1,64 @@
+"""A sweep cut into tasks: one batch of trials of one cell and round, the unit a Dask worker
+runs.
+
+Batches come from :func:`swarmforage.experiment.plan` on each cell's scenario, so a sweep
+cell is cut and seeded exactly as ``swarmforage run`` cuts and seeds that scenario (at most
+:data:`~swarmforage.experiment.MAX_BATCH` trials per batch, sized for the vectorised core).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from ..experiment import Batch, plan, simulate_batch
+from ..metrics import trial_frame
+from .spec import Cell, Sweep
+
+
+@dataclass(frozen=True)
+class Task:
+    """Batch ``batch`` of the trials of ``cell``."""
+
+    cell: Cell
+    batch: Batch
+
+    @property
+    def name(self) -> str:
+        """The task's file name in its cell's partition, from its round, trials and seeds:
+        a task whose seeds differ can never be mistaken for a finished one."""
+        b = self.batch
+        digest = hashlib.sha256(np.asarray(b.seeds, dtype="<i8").tobytes()).hexdigest()[:12]
+        return f"r{b.round_number}-t{b.trials.start}-{b.trials.stop - 1}-{digest}"
+
+    @property
+    def trials(self) -> int:
+        return len(self.batch.trials)
+
+    def describe(self) -> str:
+        """Where the task sits in the sweep, for people (failure reports)."""
+        b = self.batch
+        return (f"cell {self.cell.index} ({self.cell.label}), round {b.round_number}, "
+                f"trials {b.trials.start}-{b.trials.stop - 1}")
+
+
+def plan_tasks(sweep: Sweep) -> list[Task]:
+    """Every task of ``sweep``, cell by cell, in each cell's run order (round, trials)."""
+    return [Task(cell, batch) for cell in sweep.cells for batch in plan([cell.scenario])]
+
+
+def run_task(batch: Batch) -> pd.DataFrame:
+    """What a worker runs: the per-trial rows of one batch (a few hundred bytes a trial,
+    so the client gathers them and workers need no access to the results folder)."""
+    return trial_frame(simulate_batch(batch), batch.scenario)
+
+
+def task_rows(task: Task, frame: pd.DataFrame) -> pd.DataFrame:
+    """``frame`` (from :func:`run_task`) with the cell's parameters as columns named by
+    their scenario keys (lists and tables as JSON text)."""
+    return frame.assign(**{key: value if np.isscalar(value) else json.dumps(value)
+                           for key, value in task.cell.params.items()})
