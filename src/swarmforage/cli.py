@@ -13,6 +13,7 @@ import shutil
 import sys
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 from rich.console import Console
@@ -26,6 +27,9 @@ from .recording import RecordRequest
 from .storage import Results, ResultsDirError, load_results, slug
 from .lua.cli import lua_check
 from .viewer.cli import COMMANDS as VIEWER_COMMANDS
+
+if TYPE_CHECKING:
+    from .sweep import SweepResults
 
 _CONTEXT = {"help_option_names": ["-h", "--help"], "max_content_width": 100}
 
@@ -104,9 +108,12 @@ def _run_options(command: Callable) -> Callable:
     return command
 
 
-def _show(results: Results, as_json: bool) -> None:
-    """The run's summary on stdout: JSON, or tables and where the files are."""
-    from .report import print_summary, summary
+def _show(results: "Results | SweepResults", as_json: bool) -> None:
+    """A run's or a sweep's summary on stdout: JSON, or tables and where the files are."""
+    if isinstance(results, Results):
+        from .report import print_summary, summary
+    else:
+        from .sweep.report import print_summary, summary
     data = summary(results)
     if as_json:
         click.echo(json.dumps(data, indent=2))
@@ -190,11 +197,62 @@ def rerun(results_dir: Path, out: Path, workers: int, as_json: bool) -> None:
 @_JSON
 @_user_errors
 def report(results_dir: Path, as_json: bool) -> None:
-    """Re-make summary.md, summary.json and the figures from the results in RESULTS_DIR."""
+    """Re-make summary.md, summary.json and the figures from the results in RESULTS_DIR
+    (a run's or a sweep's)."""
+    from .sweep.dataset import is_sweep_folder
+    if is_sweep_folder(results_dir):
+        from .sweep import load_sweep_results
+        from .sweep.report import write_sweep_report
+        results = load_sweep_results(results_dir)
+        write_sweep_report(results)
+        _show(results, as_json)
+        return
     from .report import write_report
     results = load_results(results_dir)
     write_report(results)
     _show(results, as_json)
+
+
+@main.command("sweep", short_help="Run a parameter sweep on a Dask cluster.")
+@click.argument("sweep_file", metavar="SWEEP")
+@click.option("--out", type=click.Path(path_type=Path), help="Results folder (default: "
+              "results/<sweep name>). Running again into it skips the tasks it holds.")
+@click.option("--scheduler", metavar="ADDRESS", help="A running Dask scheduler, e.g. "
+              "tcp://10.0.0.5:8786 (default: a local cluster started for the sweep).")
+@click.option("--workers", type=int, default=2, show_default=True, help="Worker processes "
+              "of the local cluster, one thread each (not used with --scheduler).")
+@click.option("--trials", type=int, help="Trials per round of every cell (default: the "
+              "sweep file's trials).")
+@click.option("--seed", type=int, help="Master seed every trial seed derives from "
+              "(default: the sweep file's seed).")
+@click.option("--overwrite", is_flag=True, help="Delete the sweep already in --out and "
+              "start again.")
+@click.option("--no-figures", is_flag=True, help="Skip drawing the figure (`swarmforage "
+              "report DIR` draws it later).")
+@_JSON
+@_user_errors
+def sweep_command(sweep_file: str, out: Path | None, scheduler: str | None, workers: int,
+                  trials: int | None, seed: int | None, overwrite: bool, no_figures: bool,
+                  as_json: bool) -> None:
+    """Run SWEEP, a sweep TOML file or a built-in sweep (swarm-size), on a Dask cluster.
+
+    Every cell's scenario is validated before anything runs. Tasks (a batch of trials of
+    one cell and round) run on the cluster; each is saved as it finishes, into one Parquet
+    dataset partitioned by cell, so an interrupted sweep resumes by running the same
+    command again. Then summary.md and the figure are written (docs/sweeps.md).
+    """
+    from .sweep import load_sweep, load_sweep_results, run_sweep
+    try:
+        done = run_sweep(load_sweep(sweep_file, trials=trials, seed=seed), out,
+                         scheduler=scheduler, workers=workers, overwrite=overwrite,
+                         figures=not no_figures, progress=True)
+    except KeyboardInterrupt:
+        _fail("interrupted; finished tasks are saved: run the same command again to "
+              "finish", 130)
+    if done.failures:
+        _fail(f"{len(done.failures)} of {done.tasks} tasks failed (above); the others are "
+              "saved: fix the cause, then run the same command again to run those", 1)
+    _show(load_sweep_results(done.path), as_json)
 
 
 # -- scenarios ---------------------------------------------------------------------------
