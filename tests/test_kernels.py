@@ -94,3 +94,46 @@ def test_fast_camera_kernel_culls_exactly_in_a_large_arena():
     for field in BLOB_FIELDS:
         assert np.array_equal(getattr(ref, field), getattr(fast, field)), field
     assert (ref.source < 0).any() and ref.count.sum() > 1000
+
+
+def _simulate(scenario, round_number, seeds, duration):
+    from swarmforage import Simulation
+    return Simulation(scenario, round_number, seeds).run(duration=duration)
+
+
+@pytest.mark.parametrize("name, round_number, duration", [
+    ("paper-5robots", 2, 12.0), ("paper-1robot", 1, 8.0), ("paper-5robots", 4, 64.0)])
+def test_simulation_is_bit_identical_on_both_paths(name, round_number, duration):
+    """Whole trials (camera, physics, contacts, collection, the switch to aggregation at
+    60 s) give the same arrays with and without the kernels."""
+    from swarmforage import load_scenario
+    from swarmforage.checks import same_results
+    scenario = load_scenario(name)
+    ref, fast = both_paths(lambda: _simulate(scenario, round_number, [3, 4], duration))
+    assert same_results(ref, fast) == []
+    assert ref.counts[:, -1].sum() > 0
+
+
+@pytest.mark.parametrize("motor", ["lag", "limited"])
+def test_motor_models_and_substeps_are_bit_identical(motor):
+    from swarmforage import load_scenario
+    from swarmforage.checks import same_results
+    from swarmforage.scenario import PhysicsSpec
+    scenario = load_scenario("paper-5robots").replace(
+        physics=PhysicsSpec(motor=motor, substeps=3))
+    ref, fast = both_paths(lambda: _simulate(scenario, 1, [5], 6.0))
+    assert same_results(ref, fast) == []
+
+
+def test_large_swarm_contacts_and_collection_are_bit_identical():
+    """Cell lists on both paths (over 64 robots, over 4096 robot x disk pairs), crowded."""
+    from swarmforage.checks import same_results
+    from swarmforage.scenario import scenario_from_dict
+    scenario = scenario_from_dict({
+        "name": "crowd", "arena": {"side": 3.0},
+        "disks": {"count": 300, "seed": 2, "radius": 0.03},
+        "robots": {"count": 150, "seed": 3, "random_rounds": 1},
+        "controller": {"name": "braitenberg"}})
+    ref, fast = both_paths(lambda: _simulate(scenario, 1, [1], 3.0))
+    assert same_results(ref, fast) == []
+    assert ref.counts[0, -1] > 0

@@ -9,12 +9,15 @@ from __future__ import annotations
 import numpy as np
 
 from . import epuck
-from .neighbours import pairs_within
+from .neighbours import pairs_between, pairs_within
 from .scenario import PhysicsSpec
 
 #: Largest overlap [m] tolerated after contact resolution (then moves are undone).
 OVERLAP_TOLERANCE = 1e-9
-_PUSH_ITERATIONS = 8
+#: Jacobi iterations of pushing overlapping robots apart.
+PUSH_ITERATIONS = 8
+#: Robot x disk counts up to which collection tests all pairs (above: a cell list).
+_DENSE_COLLECT = 4096
 
 
 def motor_response(actual: np.ndarray, command: np.ndarray, dt: float,
@@ -77,7 +80,7 @@ def resolve_contacts(previous_xy: np.ndarray, xy: np.ndarray, radius: float,
     terminates with a valid state.
     """
     xy = _clamp_to_arena(xy, radius, half)
-    for _ in range(_PUSH_ITERATIONS):
+    for _ in range(PUSH_ITERATIONS):
         (b, i, _), unit, depth = _touching(xy, radius)
         if not b.size:
             return xy
@@ -103,8 +106,22 @@ def collect_disks(poses: np.ndarray, disks_xy: np.ndarray, collected_by: np.ndar
     A disk not yet collected is collected by the nearest robot whose centre is within
     ``collect_radius`` of the disk centre (assignment; the scene's disk scripts).
     """
-    d = poses[:, :, None, :2] - disks_xy[:, None, :, :]
-    dist2 = d[..., 0] ** 2 + d[..., 1] ** 2  # (B, N, D)
-    nearest = dist2.argmin(axis=1)
-    close = np.take_along_axis(dist2, nearest[:, None, :], axis=1)[:, 0] < collect_radius ** 2
-    return np.where(close & (collected_by < 0), nearest, -1)
+    robots, disks = poses.shape[1], disks_xy.shape[1]
+    limit = collect_radius ** 2
+    if robots * disks <= _DENSE_COLLECT:
+        d = poses[:, :, None, :2] - disks_xy[:, None, :, :]
+        dist2 = d[..., 0] ** 2 + d[..., 1] ** 2  # (B, N, D)
+        nearest = dist2.argmin(axis=1)
+        close = np.take_along_axis(dist2, nearest[:, None, :], axis=1)[:, 0] < limit
+        return np.where(close & (collected_by < 0), nearest, -1)
+    # the same rule over the few robot-disk pairs a cell list finds (nearest, then lowest index)
+    t, d, r = pairs_between(disks_xy, poses[..., :2], collect_radius * (1 + 1e-9))
+    delta = poses[t, r, :2] - disks_xy[t, d]
+    dist2 = delta[:, 0] ** 2 + delta[:, 1] ** 2
+    t, d, r, dist2 = t[dist2 < limit], d[dist2 < limit], r[dist2 < limit], dist2[dist2 < limit]
+    order = np.lexsort((r, dist2, d, t))
+    first = np.r_[True, (t[order][1:] != t[order][:-1]) | (d[order][1:] != d[order][:-1])]
+    pick = order[first]
+    newly = np.full(collected_by.shape, -1, dtype=np.int64)
+    newly[t[pick], d[pick]] = r[pick]
+    return np.where(collected_by < 0, newly, -1)

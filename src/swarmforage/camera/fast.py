@@ -183,7 +183,7 @@ class FastCamera:
                             np.ascontiguousarray(scene.collected, dtype=np.bool_),
                             self._params(scene), self._part_table(), self._angles(),
                             (floats, obs.colour, obs.source, obs.valid, obs.count),
-                            4 * numba.get_num_threads())
+                            numba.get_num_threads())
         obs.size, obs.orientation, obs.x, obs.y, obs.width, obs.height = floats
         return obs
 

@@ -40,6 +40,8 @@ N_PARAMS = 21
 #: Columns of the ``parts`` float array: azimuth, centre_t, centre_z, cos and sin of the
 #: angle, half length, half width, colour code.
 N_PART_COLS = 8
+#: Views in a call from which they are processed on several threads.
+PARALLEL_VIEWS = 1000
 
 _INF = np.inf
 _SEG_F = 10  # lam0, lam1, x0, xw, y0, yw, q0x, q0y, qwx, qwy
@@ -740,34 +742,65 @@ def _buffers(segments, runs, disks, robots, res):
 _buffers_jit = _jit(_buffers)
 
 
-@nb.njit(cache=True, error_model="numpy", parallel=True)
-def observe(poses, disks, collected, prm, parts, angles, out, chunks):
-    """Every view's blobs into the output arrays ``out``: ``(6, B, N, K)`` floats (size,
-    orientation, x, y, width, height), ``(B, N, K)`` colour (int8), source (int32) and
-    valid, and ``(B, N)`` count; they start as ``BlobObservation.empty``. Views are
-    processed in ``chunks`` parallel chunks, each with its own work buffers."""
+@_jit
+def _chunk(chunk, chunks, poses, disks, collected, prm, parts, normals, angles, grids, out):
+    """Views ``[chunk * V / chunks, (chunk + 1) * V / chunks)``, with their own buffers
+    (grown and the view redone when one is too small)."""
+    robots = poses.shape[1]
+    n_views = poses.shape[0] * robots
+    segments, runs = 256, 512
+    bufs = _buffers_jit(segments, runs, disks.shape[1], robots, int(prm[P_RES]))
+    v = chunk * n_views // chunks
+    stop = (chunk + 1) * n_views // chunks
+    while v < stop:
+        if _view(v, poses, disks, collected, prm, parts, normals, angles, grids, bufs, out):
+            v += 1
+        else:
+            segments, runs = 2 * segments, 2 * runs
+            bufs = _buffers_jit(segments, runs, disks.shape[1], robots, int(prm[P_RES]))
+
+
+@_jit
+def _prepare(poses, disks, prm, parts):
+    """What every view shares: the grids of disks and robots and the world directions of
+    every robot part (``normals`` ``(B, N, P, 2)``)."""
     batch, robots = poses.shape[0], poses.shape[1]
     half = _extent(poses, disks)
     d_cells, r_cells = _grid_cells(half, prm[P_DISK_CELL]), _grid_cells(half, prm[P_ROBOT_CELL])
     grids = (*_build_grid(disks, half, d_cells), *_build_grid(poses, half, r_cells), half,
              d_cells, r_cells)
     normals = np.empty((batch, robots, parts.shape[0], 2))
-    for b in nb.prange(batch):
+    for b in range(batch):
         for k in range(robots):
             for p in range(parts.shape[0]):
                 az = poses[b, k, 2] + parts[p, 0]
                 normals[b, k, p, 0], normals[b, k, p, 1] = math.cos(az), math.sin(az)
-    n_views = batch * robots
-    chunks = max(1, min(n_views, chunks))
+    return grids, normals
+
+
+@_jit
+def _observe_serial(poses, disks, collected, prm, parts, angles, out):
+    grids, normals = _prepare(poses, disks, prm, parts)
+    _chunk(0, 1, poses, disks, collected, prm, parts, normals, angles, grids, out)
+
+
+@nb.njit(cache=True, error_model="numpy", parallel=True)
+def _observe_parallel(poses, disks, collected, prm, parts, angles, out, chunks):
+    grids, normals = _prepare(poses, disks, prm, parts)
     for chunk in nb.prange(chunks):
-        segments, runs = 256, 512
-        bufs = _buffers_jit(segments, runs, disks.shape[1], robots, int(prm[P_RES]))
-        v = chunk * n_views // chunks
-        stop = (chunk + 1) * n_views // chunks
-        while v < stop:
-            if _view(v, poses, disks, collected, prm, parts, normals, angles, grids, bufs,
-                     out):
-                v += 1
-            else:
-                segments, runs = 2 * segments, 2 * runs
-                bufs = _buffers_jit(segments, runs, disks.shape[1], robots, int(prm[P_RES]))
+        _chunk(chunk, chunks, poses, disks, collected, prm, parts, normals, angles, grids,
+               out)
+
+
+def observe(poses, disks, collected, prm, parts, angles, out, threads):
+    """Every view's blobs into the output arrays ``out``: ``(6, B, N, K)`` floats (size,
+    orientation, x, y, width, height), ``(B, N, K)`` colour (int8), source (int32) and
+    valid, and ``(B, N)`` count; they start as ``BlobObservation.empty``. Views are split
+    over ``threads`` numba threads when there are enough of them (``PARALLEL_VIEWS``): on
+    a busy machine a parallel region waits for every thread to be scheduled."""
+    views = poses.shape[0] * poses.shape[1]
+    if threads > 1 and views >= PARALLEL_VIEWS:
+        _observe_parallel(poses, disks, collected, prm, parts, angles, out,
+                          min(views, 4 * threads))
+    else:
+        _observe_serial(poses, disks, collected, prm, parts, angles, out)

@@ -1,0 +1,280 @@
+"""The act stage (motor, integration, contacts, collection) as one numba kernel.
+
+``engine.Simulation.act`` runs it when numba is enabled (``accel``); it computes what
+``physics`` computes, bit for bit: the same expressions in the same order (sin, cos,
+hypot and ``%`` are the same functions in numba and numpy), contact pushes summed per
+robot in increasing order of the other robot (``np.add.at`` over lexicographic pairs),
+the motor lag's factor computed by numpy. Each trial is independent, so trials run in
+parallel; within a trial, pairs come from a dense test for small swarms and from a cell
+list (cells of one body diameter) for large ones.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+#: Layout of the ``prm`` array: sub-step [s], sub-steps, motor model (0 instant, 1 lag,
+#: 2 limited), lag factor, acceleration bound per sub-step, body radius, arena half side,
+#: squared collection radius, wheel speed limit, wheel radius, wheel distance, overlap
+#: tolerance, push iterations.
+(K_H, K_SUBSTEPS, K_MOTOR, K_LAG, K_ACCEL, K_RADIUS, K_HALF, K_COLLECT2, K_MAX_WHEEL,
+ K_WHEEL_R, K_WHEEL_L, K_TOLERANCE, K_ITERATIONS) = range(13)
+N_PARAMS = 13
+#: Swarms up to this size search pairs densely; larger ones use a cell list.
+DENSE_LIMIT = 64
+#: Robot x disk counts up to which collection tests all pairs (physics._DENSE_COLLECT).
+DENSE_COLLECT = 4096
+#: Robots in a batch from which the kernel runs trials in parallel.
+PARALLEL_ROBOTS = 2000
+
+_jit = nb.njit(cache=True, error_model="numpy")
+
+
+@_jit
+def _clip(x, lo, hi):
+    return min(max(x, lo), hi)
+
+
+@_jit
+def _grid(xy, cell):
+    """Cell list of one trial's points ``(N, 2)``: (origin x, origin y, size, cells per
+    side, start, index); ``index`` lists the points cell by cell, in increasing order."""
+    n = xy.shape[0]
+    x0, y0, x1, y1 = np.inf, np.inf, -np.inf, -np.inf
+    for i in range(n):
+        x0, x1 = min(x0, xy[i, 0]), max(x1, xy[i, 0])
+        y0, y1 = min(y0, xy[i, 1]), max(y1, xy[i, 1])
+    span = max(x1 - x0, y1 - y0, cell)
+    side = max(1, min(int(span / cell), int(2 * math.sqrt(n)) + 1))
+    size = max(span / side, cell) * (1 + 1e-9)
+    start = np.zeros(side * side + 1, np.int64)
+    where = np.empty(n, np.int64)
+    for i in range(n):
+        c = (min(int((xy[i, 1] - y0) / size), side - 1) * side
+             + min(int((xy[i, 0] - x0) / size), side - 1))
+        where[i] = c
+        start[c + 1] += 1
+    for c in range(side * side):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    index = np.empty(n, np.int64)
+    for i in range(n):
+        index[fill[where[i]]] = i
+        fill[where[i]] += 1
+    return x0, y0, size, side, start, index
+
+
+@_jit
+def _maybe_grid(xy, cell, dense):
+    """``_grid`` of the points, or a one-cell stand-in where the dense test is used."""
+    if dense:
+        return 0.0, 0.0, 1.0, 1, np.zeros(2, np.int64), np.zeros(0, np.int64)
+    return _grid(xy, cell)
+
+
+@_jit
+def _neighbours(out, xy, i, grid, reach2, dense):
+    """Fill ``out`` with the robots within sqrt(``reach2``) of robot ``i`` (itself
+    excluded), in increasing order; return their number."""
+    px, py = xy[i, 0], xy[i, 1]
+    count = 0
+    if dense:
+        for j in range(xy.shape[0]):
+            dx, dy = px - xy[j, 0], py - xy[j, 1]
+            if j != i and dx * dx + dy * dy <= reach2:
+                out[count] = j
+                count += 1
+        return count
+    x0, y0, size, side, start, index = grid
+    gx = min(max(int((px - x0) / size), 0), side - 1)
+    gy = min(max(int((py - y0) / size), 0), side - 1)
+    for cy in range(max(gy - 1, 0), min(gy + 2, side)):
+        for cx in range(max(gx - 1, 0), min(gx + 2, side)):
+            c = cy * side + cx
+            for k in range(start[c], start[c + 1]):
+                j = index[k]
+                dx, dy = px - xy[j, 0], py - xy[j, 1]
+                if j != i and dx * dx + dy * dy <= reach2:
+                    out[count] = j
+                    count += 1
+    for a in range(1, count):  # increasing order, as the numpy pairs come
+        v = out[a]
+        k = a - 1
+        while k >= 0 and out[k] > v:
+            out[k + 1] = out[k]
+            k -= 1
+        out[k + 1] = v
+    return count
+
+
+@_jit
+def _clamp(xy, radius, half):
+    for i in range(xy.shape[0]):
+        xy[i, 0] = _clip(xy[i, 0], -half + radius, half - radius)
+        xy[i, 1] = _clip(xy[i, 1], -half + radius, half - radius)
+
+
+@_jit
+def _resolve_contacts(previous, xy, radius, half, tolerance, iterations, near):
+    """physics.resolve_contacts for one trial, in place on ``xy`` ``(N, 2)``."""
+    n = xy.shape[0]
+    dense = n <= DENSE_LIMIT
+    _clamp(xy, radius, half)
+    push = np.empty((n, 2))
+    reach2 = (2 * radius - 0.0) * (2 * radius - 0.0)
+    for _ in range(iterations):
+        grid = _maybe_grid(xy, 2 * radius, dense)
+        any_pair = False
+        push[:] = 0.0
+        for i in range(n):
+            count = _neighbours(near, xy, i, grid, reach2, dense)
+            for a in range(count):
+                j = near[a]
+                any_pair = True
+                dx, dy = xy[i, 0] - xy[j, 0], xy[i, 1] - xy[j, 1]
+                dist = math.hypot(dx, dy)
+                if dist > 1e-12:
+                    ux, uy = dx / max(dist, 1e-12), dy / max(dist, 1e-12)
+                else:
+                    ux, uy = (1.0 if i > j else -1.0), 0.0
+                depth = 2 * radius - dist
+                push[i, 0] += ux * (0.5 * depth)
+                push[i, 1] += uy * (0.5 * depth)
+        if not any_pair:
+            return
+        for i in range(n):
+            xy[i, 0] += push[i, 0]
+            xy[i, 1] += push[i, 1]
+        _clamp(xy, radius, half)
+    stuck = np.zeros(n, np.bool_)
+    reach2 = (2 * radius - tolerance) * (2 * radius - tolerance)
+    while True:
+        grid = _maybe_grid(xy, 2 * radius, dense)
+        bad = False
+        for i in range(n):  # marking as we go is safe: the test reads positions only
+            if not stuck[i] and _neighbours(near, xy, i, grid, reach2, dense) > 0:
+                bad = True
+                stuck[i] = True
+        if not bad:
+            return
+        for i in range(n):
+            if stuck[i]:
+                xy[i, 0], xy[i, 1] = previous[i, 0], previous[i, 1]
+
+
+@_jit
+def _integrate(pose, left, right, h, wheel_r, wheel_l):
+    """physics.integrate for one robot: the new (x, y, heading)."""
+    v = wheel_r * (left + right) / 2.0
+    w = wheel_r * (right - left) / wheel_l
+    theta = pose[2]
+    turn = w * h
+    if abs(turn) < 1e-9:
+        dx = v * h * math.cos(theta + turn / 2)
+        dy = v * h * math.sin(theta + turn / 2)
+    else:
+        dx = v / w * (math.sin(theta + turn) - math.sin(theta))
+        dy = -v / w * (math.cos(theta + turn) - math.cos(theta))
+    return pose[0] + dx, pose[1] + dy, (theta + turn + np.pi) % (2 * np.pi) - np.pi
+
+
+@_jit
+def _act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step, prm,
+               newly):
+    """The act stage of trial ``b`` (see :func:`act`)."""
+    n = poses.shape[1]
+    limit = prm[K_MAX_WHEEL]
+    motor = int(prm[K_MOTOR])
+    previous = np.empty((n, 2))
+    xy = np.empty((n, 2))
+    near = np.empty(max(n, 1), np.int64)
+    for _ in range(int(prm[K_SUBSTEPS])):
+        for i in range(n):
+            for side in range(2):
+                cmd = _clip(command[b, i, side], -limit, limit)
+                now = wheels[b, i, side]
+                if motor == 0:
+                    new = cmd
+                elif motor == 1:
+                    new = cmd + (now - cmd) * prm[K_LAG]
+                else:
+                    new = now + _clip(cmd - now, -prm[K_ACCEL], prm[K_ACCEL])
+                wheels[b, i, side] = _clip(new, -limit, limit)
+            x, y, th = _integrate(poses[b, i], wheels[b, i, 0], wheels[b, i, 1], prm[K_H],
+                                  prm[K_WHEEL_R], prm[K_WHEEL_L])
+            previous[i, 0], previous[i, 1] = poses[b, i, 0], poses[b, i, 1]
+            xy[i, 0], xy[i, 1] = x, y
+            poses[b, i, 2] = th
+        _resolve_contacts(previous, xy, prm[K_RADIUS], prm[K_HALF], prm[K_TOLERANCE],
+                          int(prm[K_ITERATIONS]), near)
+        for i in range(n):
+            poses[b, i, 0], poses[b, i, 1] = xy[i, 0], xy[i, 1]
+    _collect(poses[b], disks[b], collected_by[b], collected_step[b], step, prm[K_COLLECT2],
+             newly[b])
+
+
+@_jit
+def _act_serial(poses, wheels, command, disks, collected_by, collected_step, step, prm,
+                newly):
+    for b in range(poses.shape[0]):
+        _act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step,
+                   prm, newly)
+
+
+@nb.njit(cache=True, error_model="numpy", parallel=True)
+def _act_parallel(poses, wheels, command, disks, collected_by, collected_step, step, prm,
+                  newly):
+    for b in nb.prange(poses.shape[0]):
+        _act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step,
+                   prm, newly)
+
+
+def act(poses, wheels, command, disks, collected_by, collected_step, step, prm, newly):
+    """One act stage for every trial, in place: ``wheels``, ``poses``, ``collected_by``,
+    ``collected_step``; ``newly`` ``(B, D)`` gets the robot collecting each disk (-1).
+    Trials run on numba's threads when there is enough work to pay for waking them
+    (``PARALLEL_ROBOTS``): on a busy machine a parallel region waits for every thread."""
+    run = _act_parallel if poses.shape[0] * poses.shape[1] >= PARALLEL_ROBOTS else _act_serial
+    run(poses, wheels, command, disks, collected_by, collected_step, step, prm, newly)
+
+
+@_jit
+def _collect(poses, disks, collected_by, collected_step, step, limit, newly):
+    """physics.collect_disks + the engine's bookkeeping for one trial: a disk not yet
+    collected goes to the nearest robot (lowest index on ties) closer than the radius."""
+    n, d = poses.shape[0], disks.shape[0]
+    dense = n * d <= DENSE_COLLECT
+    xy = poses[:, :2].copy()
+    grid = _maybe_grid(xy, math.sqrt(limit), dense)
+    for k in range(d):
+        newly[k] = -1
+        if collected_by[k] >= 0:
+            continue
+        best, best_d2 = -1, np.inf
+        dx0, dy0 = disks[k, 0], disks[k, 1]
+        if dense:
+            for i in range(n):
+                dx, dy = xy[i, 0] - dx0, xy[i, 1] - dy0
+                d2 = dx * dx + dy * dy
+                if d2 < best_d2:
+                    best, best_d2 = i, d2
+        else:
+            x0, y0, size, side, start, index = grid
+            gx = min(max(int((dx0 - x0) / size), 0), side - 1)
+            gy = min(max(int((dy0 - y0) / size), 0), side - 1)
+            for cy in range(max(gy - 1, 0), min(gy + 2, side)):
+                for cx in range(max(gx - 1, 0), min(gx + 2, side)):
+                    c = cy * side + cx
+                    for a in range(start[c], start[c + 1]):
+                        i = index[a]
+                        dx, dy = xy[i, 0] - dx0, xy[i, 1] - dy0
+                        d2 = dx * dx + dy * dy
+                        if d2 < best_d2 or (d2 == best_d2 and i < best):
+                            best, best_d2 = i, d2
+        if best >= 0 and best_d2 < limit:
+            newly[k] = best
+            collected_by[k] = best
+            collected_step[k] = step
