@@ -137,3 +137,15 @@ def test_large_swarm_contacts_and_collection_are_bit_identical():
     ref, fast = both_paths(lambda: _simulate(scenario, 1, [1], 3.0))
     assert same_results(ref, fast) == []
     assert ref.counts[0, -1] > 0
+
+
+def test_controller_variants_are_bit_identical():
+    """The appendix-code variants of every marconi2019 option, across the 60 s switch."""
+    from swarmforage import load_scenario
+    from swarmforage.checks import same_results
+    base = load_scenario("paper-5robots")
+    options = {"random_turn": "code", "aggregation_rebound": "code", "epuck_memory": "code",
+               "wheel_equations": "paper", "switch_time": 2.0}
+    scenario = base.replace(controller=type(base.controller)("marconi2019", options))
+    ref, fast = both_paths(lambda: _simulate(scenario, 1, [7, 8], 5.0))
+    assert same_results(ref, fast) == []

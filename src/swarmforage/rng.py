@@ -49,6 +49,11 @@ class TrialRandom:
     def batch(self) -> int:
         return self.seeds.size
 
+    @property
+    def keys(self) -> np.ndarray:
+        """``(B,)`` uint64 stream keys (for kernels that draw the same numbers)."""
+        return self._keys
+
     def bits(self, stream: int, step: int, shape: tuple[int, ...]) -> np.ndarray:
         """``(B, *shape)`` uint64 random bits."""
         n = int(np.prod(shape, dtype=np.int64))

@@ -496,56 +496,65 @@ def _union(parent, a, b):
 
 
 @_jit
-def _rect_extent(ri, order, members, ca, sa):
-    """Extents of a blob's run end points rotated by (cos, sin): x0, x1, y0, y1."""
-    x0, x1, y0, y1 = _INF, -_INF, _INF, -_INF
-    for side in (1, 2):
-        for m in members:
-            run = order[m]
-            px, py = float(ri[run, side]), float(ri[run, 0])
-            x = px * ca - py * sa
-            y = px * sa + py * ca
-            x0, x1 = _min(x0, x), _max(x1, x)
-            y0, y1 = _min(y0, y), _max(y1, y)
-    return x0, x1, y0, y1
+def _areas(px, py, m, table, rows, count, area, box):
+    """Bounding boxes of the points ``px, py[:m]`` rotated by the ``count`` (<= 4) angles
+    whose ``(cos, sin)`` are ``table[rows[k]]``: areas into ``area``, extents into
+    ``box`` ``(4, 4)`` (x0, x1, y0, y1), all angles in one pass over the points."""
+    for k in range(count):
+        box[k, 0], box[k, 1], box[k, 2], box[k, 3] = _INF, -_INF, _INF, -_INF
+    for q in range(m):
+        x_, y_ = px[q], py[q]
+        for k in range(count):
+            ca, sa = table[rows[k], 0], table[rows[k], 1]
+            x = x_ * ca - y_ * sa
+            y = x_ * sa + y_ * ca
+            box[k, 0], box[k, 1] = _min(box[k, 0], x), _max(box[k, 1], x)
+            box[k, 2], box[k, 3] = _min(box[k, 2], y), _max(box[k, 3], y)
+    for k in range(count):
+        area[k] = (box[k, 1] - box[k, 0]) * (box[k, 3] - box[k, 2])
 
 
 @_jit
-def _rectangle_search(ri, order, members, angles):
-    """vrep_blob.rectangle_search for one blob: orientation, cx, cy, w, h [px].
+def _rectangle_search(px, py, m, table, rows, area, box):
+    """vrep_blob.rectangle_search for one blob's run end points ``px, py[:m]``:
+    orientation, cx, cy, w, h [px].
 
-    ``angles`` ``(4, 5, 5, 5, 5)``: every angle the search can try, indexed by its path
-    (coarse angle, then per refinement 0 = stayed or 1-4 = offset -2, -1, +1, +2), as
-    ``(cos, sin, cos(-a), sin(-a), a)`` computed by numpy with the search's own arithmetic
-    (``angle_table``), so no sine is evaluated here."""
-    x0, x1, y0, y1 = _rect_extent(ri, order, members, 1.0, 0.0)
+    ``table`` ``(500, 5)``: every angle the search can try, row ``((k * 5 + o1) * 5 + o2)
+    * 5 + o3`` for coarse angle ``k`` and refinements ``o`` (0 = stayed, 1-4 = offset -2,
+    -1, +1, +2), as ``(cos, sin, cos(-a), sin(-a), a)`` computed by numpy with the search's
+    own arithmetic (``angle_table``), so no sine is evaluated here. Candidates of a stage
+    are measured together; the first strictly smaller area wins, as in V-REP."""
+    x0, x1, y0, y1 = _INF, -_INF, _INF, -_INF
+    for q in range(m):
+        x0, x1 = _min(x0, px[q]), _max(x1, px[q])
+        y0, y1 = _min(y0, py[q]), _max(y1, py[q])
     w, h = x1 - x0, y1 - y0
     cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
     angle = 0.0
     if w > 0 and h > 0:
-        path = np.zeros(4, np.int64)
-        best_s = _INF
         for k in range(4):
-            t = angles[k, 0, 0, 0]
-            ex0, ex1, ey0, ey1 = _rect_extent(ri, order, members, t[0], t[1])
-            area = (ex1 - ex0) * (ey1 - ey0)
-            if area < best_s:
-                path[0], best_s = k, area
-        for stage in range(1, 4):
-            best_o = 0
-            for o in range(1, 5):
-                path[stage] = o
-                t = angles[path[0], path[1], path[2], path[3]]
-                ex0, ex1, ey0, ey1 = _rect_extent(ri, order, members, t[0], t[1])
-                area = (ex1 - ex0) * (ey1 - ey0)
-                if area < best_s:
-                    best_o, best_s = o, area
-            path[stage] = best_o
-        t = angles[path[0], path[1], path[2], path[3]]
-        ex0, ex1, ey0, ey1 = _rect_extent(ri, order, members, t[0], t[1])
-        mx, my = (ex0 + ex1) / 2, (ey0 + ey1) / 2
-        cb, sb = t[2], t[3]
-        angle, w, h = t[4], ex1 - ex0, ey1 - ey0
+            rows[k] = k * 125
+        _areas(px, py, m, table, rows, 4, area, box)
+        best, best_s = 0, _INF
+        for k in range(4):
+            if area[k] < best_s:
+                best, best_s = rows[k], area[k]
+        scale = 25
+        for _ in range(3):
+            for o in range(4):
+                rows[o] = best + (o + 1) * scale
+            _areas(px, py, m, table, rows, 4, area, box)
+            moved = best
+            for o in range(4):
+                if area[o] < best_s:
+                    moved, best_s = rows[o], area[o]
+            best = moved
+            scale //= 5
+        rows[0] = best
+        _areas(px, py, m, table, rows, 1, area, box)
+        mx, my = (box[0, 0] + box[0, 1]) / 2, (box[0, 2] + box[0, 3]) / 2
+        cb, sb = table[best, 2], table[best, 3]
+        angle, w, h = table[best, 4], box[0, 1] - box[0, 0], box[0, 3] - box[0, 2]
         cx, cy = mx * cb - my * sb, mx * sb + my * cb
     return -angle, cx + 0.5, cy + 0.5, w, h
 
@@ -571,11 +580,11 @@ def angle_table(coarse: float) -> np.ndarray:
     out[..., 0], out[..., 1] = np.cos(angle), np.sin(angle)
     out[..., 2], out[..., 3] = np.cos(-angle), np.sin(-angle)
     out[..., 4] = angle
-    return out
+    return out.reshape(500, 5)
 
 
 @_jit
-def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, rows):
+def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, rows):
     """runs.blobs_from_runs + vrep_blob.pack_blobs for one view's runs ``ri[:n_runs]``:
     write its blobs, largest first, into the output slots of view (b, n)."""
     out_f, out_colour, out_source, out_valid, out_count = out
@@ -586,6 +595,9 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, rows):
         return
     key, order, parent, label, members = (work[0, :n_runs], work[1, :n_runs],
                                           work[2, :n_runs], work[3, :n_runs], work[4, :n_runs])
+    start, fill, rank = work[5], work[6], work[7]
+    size, px, py = fwork[0], fwork[1], fwork[2]
+    picks, area, box = work[8, :4], fwork[3, :4], fwork[5:9, :4]
     for i in range(n_runs):
         key[i] = ri[i, 0] * (ires + 2) + ri[i, 1]
         parent[i] = i
@@ -625,26 +637,32 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, rows):
             n_blobs += 1
         label[i] = label[root]
     # runs grouped by blob (sorted order kept within a blob)
-    start = np.zeros(n_blobs + 1, np.int64)
+    start[:n_blobs + 1] = 0
     for i in range(n_runs):
         start[label[i] + 1] += 1
     for k in range(n_blobs):
         start[k + 1] += start[k]
-    fill = start[:-1].copy()
+    fill[:n_blobs] = start[:n_blobs]
     for i in range(n_runs):
         members[fill[label[i]]] = i
         fill[label[i]] += 1
-    size = np.zeros(n_blobs)
+    size[:n_blobs] = 0.0
     for i in range(n_runs):
         run = order[i]
         size[label[i]] += float(ri[run, 2] - ri[run, 1] + 1)
-    rank = np.empty(n_blobs, np.int64)
-    _stable_order(-size, rank)
+    for k in range(n_blobs):
+        px[k] = -size[k]
+    _stable_order(px[:n_blobs], rank)
     out_count[b, n] = n_blobs
     for slot in range(min(n_blobs, slots)):
         k = rank[slot]
         mem = members[start[k]:start[k + 1]]
-        orient, cx, cy, w, h = _rectangle_search(ri, order, mem, angles)
+        m = mem.shape[0]
+        for a in range(m):
+            run = order[mem[a]]
+            px[a], px[m + a] = float(ri[run, 1]), float(ri[run, 2])
+            py[a] = py[m + a] = float(ri[run, 0])
+        orient, cx, cy, w, h = _rectangle_search(px, py, 2 * m, angles, picks, area, box)
         # colour of the pixel the script reads: the last run at or left of it in its row
         pi = int(_min(_max(np.trunc(cx), 0.0), res - 1.0))
         pj = int(_min(_max(np.trunc(cy), 0.0), res - 1.0))
@@ -686,7 +704,7 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, rows):
 @_jit
 def _view(v, poses, disks, collected, prm, parts, normals, angles, grids, bufs, out):
     """One view's blobs; returns False when a buffer was too small (caller grows them)."""
-    sf, si, ri, cand_d, cand_r, lo, hi, work, rows = bufs
+    sf, si, ri, cand_d, cand_r, lo, hi, work, fwork, rows = bufs
     d_start, d_index, r_start, r_index, half, d_cells, r_cells = grids
     robots = poses.shape[1]
     b, n = v // robots, v % robots
@@ -728,7 +746,7 @@ def _view(v, poses, disks, collected, prm, parts, normals, angles, grids, bufs, 
     r = _runs(sf, si, m, ri, prm, n, cand_r, n_r, poses[b], frame, lo, hi)
     if r < 0:
         return False
-    _blobs(ri, r, prm, angles, disks.shape[1], b, n, out, work, rows)
+    _blobs(ri, r, prm, angles, disks.shape[1], b, n, out, work, fwork, rows)
     return True
 
 
@@ -736,7 +754,8 @@ def _buffers(segments, runs, disks, robots, res):
     return (np.empty((segments, _SEG_F)), np.empty((segments, _SEG_I), np.int64),
             np.empty((runs, _RUN_I), np.int64), np.empty(disks, np.int64),
             np.empty(robots, np.int64), np.empty(robots + 1), np.empty(robots + 1),
-            np.empty((5, runs), np.int64), np.empty((2, res + 1), np.int64))
+            np.empty((9, runs + 1), np.int64), np.empty((9, max(2 * runs, 4))),
+            np.empty((2, res + 1), np.int64))
 
 
 _buffers_jit = _jit(_buffers)

@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import epuck
+from ..accel import numba_enabled
 from ..camera.spec import COLOUR_GREEN, BlobObservation
 from ..schema import option
 from . import register
@@ -119,6 +120,10 @@ class Marconi2019(Controller):
         self.epuck_flag = np.zeros((context.batch, context.robots), dtype=bool)
 
     def act(self, obs: Observation) -> Action:
+        """Table I for every robot; the compiled kernels (``marconi_kernel``) when numba
+        is enabled, else numpy: the same numbers."""
+        if numba_enabled():
+            return self._act_compiled(obs)
         o = self.options
         rng, step = self.context.rng, obs.step
         per_trial = obs.proximity.shape[1:2]  # random draws are (B, *per_trial)
@@ -160,3 +165,38 @@ class Marconi2019(Controller):
         omega = alpha / o.sample_period  # omega = alpha_n / T (section II-A)
         wheels = epuck.wheel_speeds(vx, omega, left_gets_plus=o.wheel_equations == "code")
         return Action(wheels=wheels, state=state.astype(np.int8))
+
+    def _act_compiled(self, obs: Observation) -> Action:
+        from . import marconi_kernel as mk
+        foraging = obs.time <= self.options.switch_time
+        shape = obs.proximity.shape[:2]
+        state, search = np.empty(shape, dtype=np.int8), np.empty(shape, dtype=bool)
+        alpha, ratio, vx = np.zeros(shape), np.zeros(shape), np.empty(shape)
+        opt = self._kernel_options(foraging, obs.no_detection)
+        b = obs.blobs
+        mk.decide(obs.proximity, b.valid, b.size, b.orientation, b.x, b.y, b.colour,
+                  _AVOIDER_WEIGHTS if foraging else -_AVOIDER_WEIGHTS,
+                  self.context.rng.keys, obs.step, _W_STREAM, _FRONT_STREAM, opt,
+                  self.epuck_flag, state, alpha, ratio, search, vx)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            searched = np.arctan(ratio)  # eq. 4 by numpy's arctan, as search_angle
+        wheels = np.empty((*shape, 2))
+        mk.wheels(alpha, searched, search, vx, opt, wheels)
+        return Action(wheels=wheels, state=state)
+
+    def _kernel_options(self, foraging: bool, no_detection: float) -> np.ndarray:
+        """``marconi_kernel``'s option array (``O_*``), each value as the numpy path has it."""
+        from . import marconi_kernel as mk
+        o = self.options
+        opt = np.zeros(mk.N_OPTIONS)
+        opt[mk.O_FORAGING], opt[mk.O_STOP], opt[mk.O_SPEED] = (foraging, o.stop_threshold,
+                                                               o.max_speed)
+        opt[mk.O_RANDOM] = (1.0 if o.random_turn == "paper" else 2.0) * _NO_BLOB_ALPHA
+        opt[mk.O_NO_DETECTION] = no_detection
+        opt[mk.O_AGG_REBOUND] = o.aggregation_rebound == "paper"
+        opt[mk.O_MEMORY_PAPER] = o.epuck_memory == "paper"
+        opt[mk.O_PERIOD] = o.sample_period
+        opt[mk.O_WHEEL_L], opt[mk.O_WHEEL_R] = epuck.WHEEL_DISTANCE, epuck.WHEEL_RADIUS
+        opt[mk.O_LIMIT] = epuck.MAX_WHEEL_SPEED
+        opt[mk.O_LEFT_PLUS] = o.wheel_equations == "code"
+        return opt

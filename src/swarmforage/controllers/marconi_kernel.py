@@ -1,0 +1,125 @@
+"""The paper's controller (``marconi.Marconi2019``) as numba kernels: the same decisions
+and the same wheel speeds, bit for bit, in two compiled passes around one numpy call.
+
+``decide`` does everything per robot (eq. 3's sums in numpy's order, Table I's states,
+the random draws of ``rng.TrialRandom`` re-done with the same SplitMix64 arithmetic) except
+eq. 4's arctangent: numpy's ``arctan`` and libm's differ in the last bit for some
+arguments, so ``Marconi2019`` applies numpy's to the ratios ``decide`` returns, and
+``wheels`` turns the angles into wheel speeds (eq. 2).
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+_GAMMA = np.uint64(0x9E3779B97F4A7C15)
+_M1 = np.uint64(0xBF58476D1CE4E5B9)
+_M2 = np.uint64(0x94D049BB133111EB)
+_INDEX_BITS = np.uint64(24)
+_COLOUR_GREEN = 2
+#: ``opt`` array: foraging (0/1), stop threshold, max speed, random-turn scale
+#: (gain * no-blob angle), no-detection reading, aggregation rebound "paper" (0/1),
+#: e-puck memory "paper" (0/1), sample period, wheel distance, wheel radius, speed limit,
+#: left wheel gets +omega L (0/1).
+(O_FORAGING, O_STOP, O_SPEED, O_RANDOM, O_NO_DETECTION, O_AGG_REBOUND, O_MEMORY_PAPER,
+ O_PERIOD, O_WHEEL_L, O_WHEEL_R, O_LIMIT, O_LEFT_PLUS) = range(12)
+N_OPTIONS = 12
+
+_jit = nb.njit(cache=True, error_model="numpy")
+
+
+@_jit
+def _mix(z):
+    z = (z ^ (z >> np.uint64(30))) * _M1
+    z = (z ^ (z >> np.uint64(27))) * _M2
+    return z ^ (z >> np.uint64(31))
+
+
+@_jit
+def _choice3(key, stream, step, index):
+    """``TrialRandom.choice3`` for one draw: the trial's ``key``, ``stream``, ``step`` and
+    the draw's ``index`` within the step."""
+    k = _mix(key ^ (np.uint64(stream + 1) * _M2))
+    counter = (np.uint64(step) << _INDEX_BITS) + np.uint64(index)
+    bits = _mix(_mix(k + (counter + np.uint64(1)) * _GAMMA))
+    u = float(bits >> np.uint64(11)) * (1.0 / (1 << 53))
+    return np.floor(u * 3.0) - 1.0
+
+
+@_jit
+def _biggest(valid, size, x, y, mask_kind, orient, colour):
+    """``marconi.biggest``: (found, x, y) of the first largest blob of the kind asked
+    (0: e-puck blobs, orientation != 0; 1: green blobs)."""
+    best, best_size = 0, -np.inf
+    found = False
+    for k in range(valid.shape[0]):
+        ok = valid[k] and (orient[k] != 0 if mask_kind == 0 else colour[k] == _COLOUR_GREEN)
+        if ok:
+            found = True
+            if size[k] > best_size:
+                best, best_size = k, size[k]
+    return found, x[best], y[best]
+
+
+@_jit
+def decide(prox, valid, size, orient, xs, ys, colour, weights, keys, step, w_stream,
+           front_stream, opt, flag, state, alpha, ratio, search, vx):
+    """Per robot: the state (Table I), the steering angle when it is not eq. 4's
+    (``alpha``), or eq. 4's argument (``ratio``, with ``search`` set), and Vx. Updates the
+    e-puck memory ``flag`` in place."""
+    batch, robots = prox.shape[0], prox.shape[1]
+    foraging = opt[O_FORAGING] > 0
+    for b in range(batch):
+        for i in range(robots):
+            p = prox[b, i]
+            num, den, obstacle = 0.0, 0.0, False
+            for s in range(6):
+                num = p[s] * weights[s] if s == 0 else num + p[s] * weights[s]
+                den = p[s] if s == 0 else den + p[s]
+                obstacle = obstacle or p[s] != opt[O_NO_DETECTION]
+            alpha_r = num / den
+            front = False
+            for s in range(1, 5):
+                front = front or p[s] < opt[O_STOP]
+            vx[b, i] = 0.0 if front else opt[O_SPEED]
+            random_alpha = opt[O_RANDOM] * _choice3(keys[b], w_stream, step, i)
+            seen, ex, ey = _biggest(valid[b, i], size[b, i], xs[b, i], ys[b, i], 0,
+                                    orient[b, i], colour[b, i])
+            flag[b, i] = flag[b, i] or seen
+            search[b, i] = False
+            if foraging:
+                if front and alpha_r == 0:
+                    alpha_r = np.pi * _choice3(keys[b], front_stream, step, i)
+                green, gx, gy = _biggest(valid[b, i], size[b, i], xs[b, i], ys[b, i], 1,
+                                         orient[b, i], colour[b, i])
+                if obstacle:
+                    state[b, i], alpha[b, i] = 2, alpha_r
+                elif green:
+                    state[b, i], search[b, i], ratio[b, i] = 1, True, (gx - 0.5) / (gy - 0.0)
+                else:
+                    state[b, i], alpha[b, i] = 4, random_alpha
+            else:
+                lost = random_alpha if opt[O_MEMORY_PAPER] > 0 or flag[b, i] else 0.0
+                if obstacle and opt[O_AGG_REBOUND] > 0:
+                    state[b, i], alpha[b, i] = 2, alpha_r
+                elif seen:
+                    state[b, i], search[b, i], ratio[b, i] = 3, True, (ex - 0.5) / (ey - 0.0)
+                else:
+                    state[b, i], alpha[b, i] = 4, lost
+
+
+@_jit
+def wheels(alpha, searched, search, vx, opt, out):
+    """Eq. 2 with the clamp (``epuck.wheel_speeds``) from the final angles: ``searched``
+    where ``search`` is set, else ``alpha``."""
+    left_plus = opt[O_LEFT_PLUS] > 0
+    limit, wheel_l, wheel_r = opt[O_LIMIT], opt[O_WHEEL_L], opt[O_WHEEL_R]
+    for b in range(alpha.shape[0]):
+        for i in range(alpha.shape[1]):
+            omega = (searched[b, i] if search[b, i] else alpha[b, i]) / opt[O_PERIOD]
+            plus = (2.0 * vx[b, i] + omega * wheel_l) / (2.0 * wheel_r)
+            minus = (2.0 * vx[b, i] - omega * wheel_l) / (2.0 * wheel_r)
+            left, right = (plus, minus) if left_plus else (minus, plus)
+            out[b, i, 0] = min(max(left, -limit), limit)
+            out[b, i, 1] = min(max(right, -limit), limit)
