@@ -10,7 +10,7 @@ import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
 
-from swarmforage.experiment import PAPER_SCENARIOS, plan, simulate_batch
+from swarmforage.experiment import PAPER_SCENARIOS, group_batches, plan, simulate_group
 from swarmforage.scenario import load_scenario
 
 
@@ -31,16 +31,15 @@ def simulated_trial_seconds() -> float:
 
 
 def simulate(workers: int = 2) -> float:
-    """Wall seconds to simulate every batch of the study on ``workers`` processes (forked
-    after a warm-up here, so workers inherit loaded kernels; what ``reproduce`` does,
-    without writing results)."""
-    batches = _study_batches()
-    biggest = sorted(batches, key=lambda b: -b.work)
-    simulate_batch(biggest[-1])  # warm-up in the parent: kernels load before the fork
+    """Wall seconds to simulate the study on ``workers`` processes, batches grouped as
+    ``reproduce`` groups them (forked after a warm-up here, so that workers inherit the
+    loaded kernels; what ``reproduce`` does, without writing results)."""
+    groups = group_batches(_study_batches(), workers)
+    simulate_group(groups[-1][:1])  # warm-up in the parent: kernels load before the fork
     context = multiprocessing.get_context("fork" if sys.platform == "linux" else "spawn")
     start = time.perf_counter()
     with ProcessPoolExecutor(workers, mp_context=context) as pool:
-        list(pool.map(simulate_batch, biggest))
+        list(pool.map(simulate_group, groups))
     return time.perf_counter() - start
 
 

@@ -124,3 +124,12 @@ def test_braitenberg_example_controller_avoids_walls_and_robots():
     assert avoiding > 0
     moved = np.hypot(*(sim.state.poses[..., :2] - np.array(poses)[None, :, :2]).T)
     assert moved.min() > 0.05
+
+
+def test_a_batch_mixing_rounds_gives_each_trial_its_own_rounds_result():
+    sc = load_scenario("paper-5robots")
+    mixed = Simulation(sc, [1, 3, 3, 2], [11, 12, 13, 14]).run(duration=4.0)
+    for b, (r, seed) in enumerate(zip([1, 3, 3, 2], [11, 12, 13, 14])):
+        alone = Simulation(sc, r, [seed]).run(duration=4.0)
+        assert np.array_equal(mixed.final_poses[b], alone.final_poses[0])
+        assert np.array_equal(mixed.counts[b], alone.counts[0])

@@ -118,3 +118,15 @@ def test_recordings_of_the_asked_trials_and_rerun_makes_them_again(reference, tm
     again = rerun(tmp_path / "rec", tmp_path / "again", workers=1, figures=False)
     assert again.manifest["plan"] == res.manifest["plan"]
     assert len(list((tmp_path / "again" / "recordings").glob("*.npz"))) == 2
+
+
+def test_grouped_batches_give_each_batch_its_own_results():
+    sc = scenario_from_dict({**DENSE, "robots": {**DENSE["robots"], "random_rounds": 3}})
+    batches = plan([sc])
+    groups = experiment.group_batches(batches, workers=1)
+    assert [len(g) for g in groups] == [3]  # all rounds of the scenario in one batch
+    for batch, result in zip(groups[0], experiment.simulate_group(groups[0])):
+        alone = experiment.simulate_batch(batch)
+        assert result.round_number == batch.round_number
+        for name in ("seeds", "trial_ids", "counts", "final_poses", "collected_by"):
+            assert (getattr(result, name) == getattr(alone, name)).all(), name

@@ -33,13 +33,18 @@ _CONTROLLER_STREAMS = 0xC0_17_00
 class Simulation:
     """A batch of trials of one round of ``scenario``, advanced together.
 
+    ``round_number`` may also give each trial its own round (a sequence, one per seed,
+    which must then be given): trials are independent, so a batch mixing rounds gives
+    every trial exactly the result it has in a batch of its round alone, and a study
+    runs in fewer, larger batches (``experiment.group_batches``).
+
     >>> from swarmforage import load_scenario
     >>> sim = Simulation(load_scenario("paper-1robot"), round_number=1, seeds=[1, 2])
     >>> sim.run(duration=1.0).counts.shape
     (2, 21)
     """
 
-    def __init__(self, scenario: Scenario, round_number: int = 1,
+    def __init__(self, scenario: Scenario, round_number: int | Sequence[int] = 1,
                  seeds: Sequence[int] | np.ndarray | None = None, *,
                  record: RecordSpec | None = None, trial_ids: Sequence[int] | None = None,
                  controller_factory: Callable | None = None) -> None:

@@ -10,6 +10,7 @@ makes ``resume`` lose only the batches that were running.
 
 from __future__ import annotations
 
+import dataclasses
 import multiprocessing
 import os
 import platform
@@ -132,6 +133,64 @@ def simulate_batch(batch: Batch, progress: Callable[[int], None] | None = None) 
                           f"{err}") from None
 
 
+def group_batches(batches: Sequence[Batch], workers: int) -> list[tuple[Batch, ...]]:
+    """Batches of one scenario merged into groups simulated as one :class:`Simulation`
+    (trials of several rounds side by side), so that a run takes fewer, larger steps: a
+    scenario's batches are split into about as many groups as its share of the work
+    calls for on ``workers`` processes (at most :data:`MAX_BATCH` trials a group).
+    Trials are independent, so grouping changes no number; batches that record stay
+    alone (a recording is of one round). Largest groups first, for the pool."""
+    def cost(b: Batch) -> int:  # robot-steps
+        return b.work * b.scenario.robots.count
+
+    total = sum(cost(b) for b in batches)
+    groups: list[tuple[Batch, ...]] = []
+    for name in dict.fromkeys(b.scenario.name for b in batches):
+        own = [b for b in batches if b.scenario.name == name]
+        groups += [(b,) for b in own if b.record is not None]
+        free = [b for b in own if b.record is None]
+        if not free:
+            continue
+        count = max(1, min(len(free), round(workers * sum(cost(b) for b in free)
+                                            / max(total, 1))))
+        size = -(-len(free) // count)
+        current: list[Batch] = []
+        for b in free:
+            if current and (len(current) == size or sum(len(c.trials) for c in current)
+                            + len(b.trials) > MAX_BATCH):
+                groups.append(tuple(current))
+                current = []
+            current.append(b)
+        groups.append(tuple(current))
+    return sorted(groups, key=lambda g: -sum(cost(b) for b in g))
+
+
+def simulate_group(group: Sequence[Batch], progress: Callable[[int], None] | None = None
+                   ) -> list[BatchResult]:
+    """Run a group of batches of one scenario as one batch; one result per batch, the
+    same as :func:`simulate_batch` gives it. (If a Lua script fails, the batches are
+    re-run one by one, so that the error names the failing trial.)"""
+    if len(group) == 1:
+        return [simulate_batch(group[0], progress)]
+    from .engine import Simulation
+    rounds = np.concatenate([np.full(len(b.trials), b.round_number) for b in group])
+    try:
+        sim = Simulation(group[0].scenario, rounds, np.concatenate([b.seeds for b in group]),
+                         trial_ids=[t for b in group for t in b.trials])
+        whole = sim.run(progress=progress)
+    except LuaScriptError:
+        return [simulate_batch(b) for b in group]
+    out, start = [], 0
+    for b in group:
+        part = slice(start, start + len(b.trials))
+        start = part.stop
+        out.append(dataclasses.replace(whole, round_number=b.round_number, **{
+            f.name: getattr(whole, f.name)[part] for f in dataclasses.fields(whole)
+            if f.name != "round_number" and isinstance(getattr(whole, f.name), np.ndarray)
+            and getattr(whole, f.name).shape[:1] == rounds.shape}))
+    return out
+
+
 def manifest(scenarios: Sequence[Scenario], batches: Sequence[Batch],
              record: RecordRequest | None = None) -> dict:
     """The manifest of a run: ``plan`` (the resolved scenarios and what is recorded, enough
@@ -240,18 +299,23 @@ def rerun(results_dir: str | Path, out: str | Path, **options) -> Results:
 # -- execution ---------------------------------------------------------------------------
 def _execute(todo: list[Batch], folder: ResultsDir, workers: int,
              bar: "_ProgressBar") -> None:
-    """Simulate the batches ``todo`` and save each as it finishes."""
-    def save(batch: Batch, result: BatchResult) -> None:
-        folder.write_batch(batch.key, trial_frame(result, batch.scenario),
-                           result.counts_frame(), result.recording)
-        bar.finished(batch)
+    """Simulate the batches ``todo`` (in groups, :func:`group_batches`) and save each as
+    its group finishes."""
+    def save(group: tuple[Batch, ...], results: list[BatchResult]) -> None:
+        for batch, result in zip(group, results):
+            folder.write_batch(batch.key, trial_frame(result, batch.scenario),
+                               result.counts_frame(), result.recording)
+            bar.finished(batch)
 
-    workers = min(workers, len(todo))
+    groups = group_batches(todo, workers)
+    workers = min(workers, len(groups))
     if workers <= 1:
         with bar:
-            for batch in todo:
-                tick = (lambda n, b=batch: bar.advance(b.key, n * len(b.trials)))
-                save(batch, simulate_batch(batch, tick))
+            for group in groups:
+                def tick(n: int, g: tuple[Batch, ...] = group) -> None:
+                    for b in g:
+                        bar.advance(b.key, n * len(b.trials))
+                save(group, simulate_group(group, tick))
         return
     ctx = _pool_context()
     reports = ctx.Queue()
@@ -259,7 +323,8 @@ def _execute(todo: list[Batch], folder: ResultsDir, workers: int,
                                initargs=(reports,))
     try:
         # Submitting starts every worker; the progress bar's thread starts only after.
-        running: dict[Future, Batch] = {pool.submit(_pool_batch, b): b for b in todo}
+        running: dict[Future, tuple[Batch, ...]] = {pool.submit(_pool_group, g): g
+                                                    for g in groups}
         with bar:
             while running:
                 done, _ = wait(running, timeout=0.1, return_when=FIRST_COMPLETED)
@@ -285,18 +350,19 @@ def _init_worker(reports: "multiprocessing.Queue") -> None:
     _reports = reports
 
 
-def _pool_batch(batch: Batch) -> BatchResult:
-    """:func:`simulate_batch` in a pool worker, sending progress to the parent."""
+def _pool_group(group: tuple[Batch, ...]) -> list[BatchResult]:
+    """:func:`simulate_group` in a pool worker, sending progress to the parent."""
     steps = 0
 
     def tick(n: int) -> None:
         nonlocal steps
         steps += n
         if steps >= _REPORT_EVERY:
-            _reports.put((batch.key, steps * len(batch.trials)))
+            for batch in group:
+                _reports.put((batch.key, steps * len(batch.trials)))
             steps = 0
 
-    return simulate_batch(batch, tick)
+    return simulate_group(group, tick)
 
 
 def _drain(reports: "multiprocessing.Queue", bar: "_ProgressBar") -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,14 +47,20 @@ class WorldState:
                           self.collected_step.copy(), self.controller_state.copy())
 
 
-def initial_state(scenario: Scenario, round_number: int, batch: int) -> WorldState:
-    """The state at t = 0 of ``batch`` trials of round ``round_number`` (1-based)."""
-    poses = scenario.initial_poses(round_number - 1)
+def initial_state(scenario: Scenario, round_number: int | Sequence[int], batch: int
+                  ) -> WorldState:
+    """The state at t = 0 of ``batch`` trials of round ``round_number`` (1-based), or of
+    the rounds ``round_number[b]`` of each trial ``b`` (a batch mixing rounds)."""
+    rounds = np.broadcast_to(np.asarray(round_number, dtype=np.int64), (batch,))
+    starts = {r: scenario.initial_poses(r - 1) for r in np.unique(rounds).tolist()}
     disks = scenario.disk_positions()
-    n, d = len(poses), len(disks)
+    n, d = scenario.robots.count, len(disks)
+    poses = np.empty((batch, n, 3))
+    for r, start in starts.items():
+        poses[rounds == r] = start
     return WorldState(
         step=0,
-        poses=np.broadcast_to(poses, (batch, n, 3)).copy(),
+        poses=poses,
         wheels=np.zeros((batch, n, 2)),
         disks_xy=np.broadcast_to(disks, (batch, d, 2)).copy(),
         collected_by=np.full((batch, d), -1, dtype=np.int32),
