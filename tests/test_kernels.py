@@ -149,3 +149,19 @@ def test_controller_variants_are_bit_identical():
     scenario = base.replace(controller=type(base.controller)("marconi2019", options))
     ref, fast = both_paths(lambda: _simulate(scenario, 1, [7, 8], 5.0))
     assert same_results(ref, fast) == []
+
+
+@pytest.mark.parametrize("noise, layout, robots", [(0.0, "vrep", 30), (0.002, "epuck", 100)])
+def test_proximity_kernel_is_bit_identical(noise, layout, robots):
+    """Crowded random poses near walls and each other (dense and cell-list pairs)."""
+    from swarmforage.proximity import read_proximity
+    from swarmforage.rng import TrialRandom
+    from swarmforage.scenario import ProximitySpec
+    rng = np.random.default_rng(robots)
+    poses = np.concatenate([rng.uniform(-0.6, 0.6, (3, robots, 2)),
+                            rng.uniform(-np.pi, np.pi, (3, robots, 1))], axis=-1)
+    spec = ProximitySpec(noise_std=noise, layout=layout)
+    ref, fast = both_paths(lambda: read_proximity(poses, spec, 0.64, 0.037,
+                                                  TrialRandom(np.arange(3)), 9))
+    assert np.array_equal(ref, fast)
+    assert (ref < spec.range).sum() > 50

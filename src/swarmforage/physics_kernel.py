@@ -16,6 +16,8 @@ import math
 import numba as nb
 import numpy as np
 
+from .cells_kernel import DENSE_LIMIT, maybe_grid, neighbours
+
 #: Layout of the ``prm`` array: sub-step [s], sub-steps, motor model (0 instant, 1 lag,
 #: 2 limited), lag factor, acceleration bound per sub-step, body radius, arena half side,
 #: squared collection radius, wheel speed limit, wheel radius, wheel distance, overlap
@@ -23,8 +25,6 @@ import numpy as np
 (K_H, K_SUBSTEPS, K_MOTOR, K_LAG, K_ACCEL, K_RADIUS, K_HALF, K_COLLECT2, K_MAX_WHEEL,
  K_WHEEL_R, K_WHEEL_L, K_TOLERANCE, K_ITERATIONS) = range(13)
 N_PARAMS = 13
-#: Swarms up to this size search pairs densely; larger ones use a cell list.
-DENSE_LIMIT = 64
 #: Robot x disk counts up to which collection tests all pairs (physics._DENSE_COLLECT).
 DENSE_COLLECT = 4096
 #: Robots in a batch from which the kernel runs trials in parallel.
@@ -36,78 +36,6 @@ _jit = nb.njit(cache=True, error_model="numpy")
 @_jit
 def _clip(x, lo, hi):
     return min(max(x, lo), hi)
-
-
-@_jit
-def _grid(xy, cell):
-    """Cell list of one trial's points ``(N, 2)``: (origin x, origin y, size, cells per
-    side, start, index); ``index`` lists the points cell by cell, in increasing order."""
-    n = xy.shape[0]
-    x0, y0, x1, y1 = np.inf, np.inf, -np.inf, -np.inf
-    for i in range(n):
-        x0, x1 = min(x0, xy[i, 0]), max(x1, xy[i, 0])
-        y0, y1 = min(y0, xy[i, 1]), max(y1, xy[i, 1])
-    span = max(x1 - x0, y1 - y0, cell)
-    side = max(1, min(int(span / cell), int(2 * math.sqrt(n)) + 1))
-    size = max(span / side, cell) * (1 + 1e-9)
-    start = np.zeros(side * side + 1, np.int64)
-    where = np.empty(n, np.int64)
-    for i in range(n):
-        c = (min(int((xy[i, 1] - y0) / size), side - 1) * side
-             + min(int((xy[i, 0] - x0) / size), side - 1))
-        where[i] = c
-        start[c + 1] += 1
-    for c in range(side * side):
-        start[c + 1] += start[c]
-    fill = start[:-1].copy()
-    index = np.empty(n, np.int64)
-    for i in range(n):
-        index[fill[where[i]]] = i
-        fill[where[i]] += 1
-    return x0, y0, size, side, start, index
-
-
-@_jit
-def _maybe_grid(xy, cell, dense):
-    """``_grid`` of the points, or a one-cell stand-in where the dense test is used."""
-    if dense:
-        return 0.0, 0.0, 1.0, 1, np.zeros(2, np.int64), np.zeros(0, np.int64)
-    return _grid(xy, cell)
-
-
-@_jit
-def _neighbours(out, xy, i, grid, reach2, dense):
-    """Fill ``out`` with the robots within sqrt(``reach2``) of robot ``i`` (itself
-    excluded), in increasing order; return their number."""
-    px, py = xy[i, 0], xy[i, 1]
-    count = 0
-    if dense:
-        for j in range(xy.shape[0]):
-            dx, dy = px - xy[j, 0], py - xy[j, 1]
-            if j != i and dx * dx + dy * dy <= reach2:
-                out[count] = j
-                count += 1
-        return count
-    x0, y0, size, side, start, index = grid
-    gx = min(max(int((px - x0) / size), 0), side - 1)
-    gy = min(max(int((py - y0) / size), 0), side - 1)
-    for cy in range(max(gy - 1, 0), min(gy + 2, side)):
-        for cx in range(max(gx - 1, 0), min(gx + 2, side)):
-            c = cy * side + cx
-            for k in range(start[c], start[c + 1]):
-                j = index[k]
-                dx, dy = px - xy[j, 0], py - xy[j, 1]
-                if j != i and dx * dx + dy * dy <= reach2:
-                    out[count] = j
-                    count += 1
-    for a in range(1, count):  # increasing order, as the numpy pairs come
-        v = out[a]
-        k = a - 1
-        while k >= 0 and out[k] > v:
-            out[k + 1] = out[k]
-            k -= 1
-        out[k + 1] = v
-    return count
 
 
 @_jit
@@ -126,11 +54,11 @@ def _resolve_contacts(previous, xy, radius, half, tolerance, iterations, near):
     push = np.empty((n, 2))
     reach2 = (2 * radius - 0.0) * (2 * radius - 0.0)
     for _ in range(iterations):
-        grid = _maybe_grid(xy, 2 * radius, dense)
+        grid = maybe_grid(xy, 2 * radius, dense)
         any_pair = False
         push[:] = 0.0
         for i in range(n):
-            count = _neighbours(near, xy, i, grid, reach2, dense)
+            count = neighbours(near, xy, i, grid, reach2, dense)
             for a in range(count):
                 j = near[a]
                 any_pair = True
@@ -152,10 +80,10 @@ def _resolve_contacts(previous, xy, radius, half, tolerance, iterations, near):
     stuck = np.zeros(n, np.bool_)
     reach2 = (2 * radius - tolerance) * (2 * radius - tolerance)
     while True:
-        grid = _maybe_grid(xy, 2 * radius, dense)
+        grid = maybe_grid(xy, 2 * radius, dense)
         bad = False
         for i in range(n):  # marking as we go is safe: the test reads positions only
-            if not stuck[i] and _neighbours(near, xy, i, grid, reach2, dense) > 0:
+            if not stuck[i] and neighbours(near, xy, i, grid, reach2, dense) > 0:
                 bad = True
                 stuck[i] = True
         if not bad:
@@ -248,7 +176,7 @@ def _collect(poses, disks, collected_by, collected_step, step, limit, newly):
     n, d = poses.shape[0], disks.shape[0]
     dense = n * d <= DENSE_COLLECT
     xy = poses[:, :2].copy()
-    grid = _maybe_grid(xy, math.sqrt(limit), dense)
+    grid = maybe_grid(xy, math.sqrt(limit), dense)
     for k in range(d):
         newly[k] = -1
         if collected_by[k] >= 0:

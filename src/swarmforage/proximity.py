@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .accel import numba_enabled
 from .angles import wrap_angle
 from .neighbours import pairs_within
 from .rng import TrialRandom
@@ -82,11 +83,19 @@ def read_proximity(poses: np.ndarray, spec: ProximitySpec, arena_half: float,
     ``spec.no_detection`` otherwise. Only robots near a wall and pairs of robots near each
     other are computed (everything else reads nothing). With ``spec.noise_std > 0``
     detections get Gaussian noise from the trial's random stream, clipped to [0, range].
+    Runs ``proximity_kernel`` when numba is enabled, else numpy: the same numbers.
     """
     batch, robots, _ = poses.shape
     angles = sensor_angles(spec)
     half_open = np.deg2rad(spec.opening_deg) / 2.0
     wall_reach = spec.ring_radius + spec.range
+    if numba_enabled():
+        noise = (spec.noise_std * rng.normal(NOISE_STREAM, step, (robots, len(angles)))
+                 if spec.noise_std > 0 and rng is not None else np.zeros((0, 0, 0)))
+        return _read_compiled(np.ascontiguousarray(poses, dtype=np.float64), angles,
+                              np.array([spec.ring_radius, spec.range, half_open, arena_half,
+                                        robot_radius, wall_reach + robot_radius,
+                                        spec.no_detection, float(noise.size > 0)]), noise)
     dist = np.full((batch, robots, len(angles)), np.inf)
 
     near_wall = np.nonzero((np.abs(poses[..., :2]) > arena_half - wall_reach).any(axis=-1))
@@ -112,3 +121,14 @@ def read_proximity(poses: np.ndarray, spec: ProximitySpec, arena_half: float,
         noisy = dist + spec.noise_std * rng.normal(NOISE_STREAM, step, (robots, len(angles)))
         dist = np.clip(noisy, 0.0, spec.range)
     return np.where(detected, dist, spec.no_detection)
+
+
+def _read_compiled(poses: np.ndarray, angles: np.ndarray, prm: np.ndarray,
+                   noise: np.ndarray) -> np.ndarray:
+    """:func:`read_proximity` by the kernels, with numpy's arctan2 for the bearings."""
+    from . import proximity_kernel as pk
+    found, offsets = pk.pairs(poses, angles, prm)
+    bearings = np.arctan2(offsets[..., 1], offsets[..., 0])
+    out = np.empty((*poses.shape[:2], angles.size))
+    pk.readings(poses, angles, prm, found, offsets, bearings, noise, out)
+    return out

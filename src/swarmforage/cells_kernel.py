@@ -1,0 +1,90 @@
+"""Cell lists for the compiled kernels: the robots of one trial binned into square cells,
+so that finding the robots within a short reach of one costs O(1), not O(N).
+
+The numpy path's equivalent is ``neighbours.pairs_between``; like it, these helpers give
+neighbours in increasing index order, which callers rely on to sum in numpy's order.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+#: Swarms up to this size search pairs densely; larger ones use a cell list.
+DENSE_LIMIT = 64
+
+_jit = nb.njit(cache=True, error_model="numpy")
+
+
+@_jit
+def grid(xy, cell):
+    """Cell list of one trial's points ``(N, 2)``: (origin x, origin y, size, cells per
+    side, start, index); ``index`` lists the points cell by cell, in increasing order."""
+    n = xy.shape[0]
+    x0, y0, x1, y1 = np.inf, np.inf, -np.inf, -np.inf
+    for i in range(n):
+        x0, x1 = min(x0, xy[i, 0]), max(x1, xy[i, 0])
+        y0, y1 = min(y0, xy[i, 1]), max(y1, xy[i, 1])
+    span = max(x1 - x0, y1 - y0, cell)
+    side = max(1, min(int(span / cell), int(2 * math.sqrt(n)) + 1))
+    size = max(span / side, cell) * (1 + 1e-9)
+    start = np.zeros(side * side + 1, np.int64)
+    where = np.empty(n, np.int64)
+    for i in range(n):
+        c = (min(int((xy[i, 1] - y0) / size), side - 1) * side
+             + min(int((xy[i, 0] - x0) / size), side - 1))
+        where[i] = c
+        start[c + 1] += 1
+    for c in range(side * side):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    index = np.empty(n, np.int64)
+    for i in range(n):
+        index[fill[where[i]]] = i
+        fill[where[i]] += 1
+    return x0, y0, size, side, start, index
+
+
+@_jit
+def maybe_grid(xy, cell, dense):
+    """``grid`` of the points, or a one-cell stand-in where the dense test is used."""
+    if dense:
+        return 0.0, 0.0, 1.0, 1, np.zeros(2, np.int64), np.zeros(0, np.int64)
+    return grid(xy, cell)
+
+
+@_jit
+def neighbours(out, xy, i, grid, reach2, dense):
+    """Fill ``out`` with the robots within sqrt(``reach2``) of robot ``i`` (itself
+    excluded), in increasing order; return their number."""
+    px, py = xy[i, 0], xy[i, 1]
+    count = 0
+    if dense:
+        for j in range(xy.shape[0]):
+            dx, dy = px - xy[j, 0], py - xy[j, 1]
+            if j != i and dx * dx + dy * dy <= reach2:
+                out[count] = j
+                count += 1
+        return count
+    x0, y0, size, side, start, index = grid
+    gx = min(max(int((px - x0) / size), 0), side - 1)
+    gy = min(max(int((py - y0) / size), 0), side - 1)
+    for cy in range(max(gy - 1, 0), min(gy + 2, side)):
+        for cx in range(max(gx - 1, 0), min(gx + 2, side)):
+            c = cy * side + cx
+            for k in range(start[c], start[c + 1]):
+                j = index[k]
+                dx, dy = px - xy[j, 0], py - xy[j, 1]
+                if j != i and dx * dx + dy * dy <= reach2:
+                    out[count] = j
+                    count += 1
+    for a in range(1, count):  # increasing order, as the numpy pairs come
+        v = out[a]
+        k = a - 1
+        while k >= 0 and out[k] > v:
+            out[k + 1] = out[k]
+            k -= 1
+        out[k + 1] = v
+    return count
