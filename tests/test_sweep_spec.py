@@ -185,3 +185,15 @@ def test_a_bad_base_names_the_base_key(tmp_path):
     assert result.exit_code == 2
     assert result.stderr.startswith(f"error: {path}: base: nope is neither a file nor a "
                                     "built-in scenario (allowed: paper-1robot"), result.stderr
+
+
+def test_the_docs_sweep_example_is_valid(tmp_path):
+    text = (Path(__file__).resolve().parents[1] / "docs" / "sweeps.md").read_text()
+    example = text.split("```toml\n", 1)[1].split("```", 1)[0]
+    sweep = load_sweep(write_sweep(tmp_path, example))
+    assert sweep.name == "swarm-size" and len(sweep.cells) == 6
+
+
+def test_help_of_the_sweep_command():
+    result = CliRunner().invoke(main, ["sweep", "--help"])
+    assert result.exit_code == 0 and "--scheduler ADDRESS" in result.stdout
