@@ -56,7 +56,8 @@ class FastCamera:
         self.parts = saturated_parts(self.spec.robot_appearance)
         self.part_colours = colour_code(self.parts.rgb)
         self._kernel_params: dict[tuple[float, float, float], np.ndarray] = {}
-        self._angle_table: np.ndarray | None = None
+        #: The kernel's part table and rectangle-search angle table, built on first use.
+        self._kernel_tables: tuple[np.ndarray, np.ndarray] | None = None
 
     def segments(self, scene: CameraScene) -> RowSegments:
         """Row segments of every object in every view, before occlusion."""
@@ -176,23 +177,18 @@ class FastCamera:
 
         from . import fast_kernel
         poses = np.ascontiguousarray(scene.poses, dtype=np.float64)
-        batch, robots = poses.shape[:2]
-        obs = BlobObservation.empty(batch, robots, self.spec.max_blobs)
-        floats = np.zeros((6, batch, robots, self.spec.max_blobs))
+        shape = (*poses.shape[:2], self.spec.max_blobs)
+        floats = np.zeros((6, *shape))
+        colour, valid = np.zeros(shape, dtype=np.int8), np.zeros(shape, dtype=bool)
+        source = np.full(shape, np.iinfo(np.int32).min, dtype=np.int32)  # as .empty
+        count = np.zeros(shape[:2], dtype=np.int32)
+        if self._kernel_tables is None:
+            self._kernel_tables = (self._part_table(), fast_kernel.angle_table(COARSE_STEP))
         fast_kernel.observe(poses, np.ascontiguousarray(scene.disks_xy, dtype=np.float64),
                             np.ascontiguousarray(scene.collected, dtype=np.bool_),
-                            self._params(scene), self._part_table(), self._angles(),
-                            (floats, obs.colour, obs.source, obs.valid, obs.count),
-                            numba.get_num_threads())
-        obs.size, obs.orientation, obs.x, obs.y, obs.width, obs.height = floats
-        return obs
-
-    def _angles(self) -> np.ndarray:
-        """The rectangle search's angle table (``fast_kernel.angle_table``), built once."""
-        if self._angle_table is None:
-            from .fast_kernel import angle_table
-            self._angle_table = angle_table(COARSE_STEP)
-        return self._angle_table
+                            self._params(scene), *self._kernel_tables,
+                            (floats, colour, source, valid, count), numba.get_num_threads())
+        return BlobObservation(valid, *floats, colour=colour, source=source, count=count)
 
     def _part_table(self) -> np.ndarray:
         """The robot parts as the kernel's ``(P, 8)`` table (``fast_kernel.N_PART_COLS``)."""

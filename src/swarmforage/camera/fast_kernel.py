@@ -40,6 +40,8 @@ N_PARAMS = 21
 #: Columns of the ``parts`` float array: azimuth, centre_t, centre_z, cos and sin of the
 #: angle, half length, half width, colour code.
 N_PART_COLS = 8
+#: Points per trial up to which the culling scans them all (no grid).
+GRID_MIN = 128
 #: Views in a call from which they are processed on several threads.
 PARALLEL_VIEWS = 1000
 
@@ -205,7 +207,11 @@ def _extent(poses, disks):
 
 
 @_jit
-def _grid_cells(half, cell):
+def _grid_cells(half, cell, count):
+    """Cells per side of a grid of ``count`` points per trial: one (a plain scan in index
+    order) up to ``GRID_MIN`` points, else about ``cell`` metres each."""
+    if count <= GRID_MIN:
+        return 1
     return max(1, min(int(2.0 * half / cell), 1024))
 
 
@@ -290,7 +296,7 @@ def _candidates(out, b, xy, start, index, cells, half, ox, oy, fx, fy, rx, ry, e
 
 
 @_jit
-def _disk_segments(sf, si, m, prm, d, item_colour, dx, dy, ox, oy, fx, fy, rx, ry):
+def _disk_segments(sf, si, m, prm, rows, d, item_colour, dx, dy, ox, oy, fx, fy, rx, ry):
     """scanline.floor_disk_rows for one disk in one view: append its row segments to
     ``sf``/``si`` from row ``m``; return the new count (-1: out of room)."""
     res, focal, half = prm[P_RES], prm[P_FOCAL], prm[P_HALF]
@@ -311,9 +317,7 @@ def _disk_segments(sf, si, m, prm, d, item_colour, dx, dy, ox, oy, fx, fy, rx, r
     if first > last or not abs(lat0) - radius <= prm[P_TAN_HALF] * dep_hi:
         return m
     for j in range(first, last + 1):
-        q = ((j + 0.5) - half) / focal
-        t = dz / (q * ct - st)
-        s_row = t * (ct + q * st)
+        t, s_row = rows[1, j], rows[2, j]
         half_chord2 = prm[P_DISK_R2] - (s_row - s0) * (s_row - s0)
         if not (half_chord2 > 0 and t > 0):
             continue
@@ -329,7 +333,7 @@ def _disk_segments(sf, si, m, prm, d, item_colour, dx, dy, ox, oy, fx, fy, rx, r
 
 
 @_jit
-def _part_segments(sf, si, m, prm, parts, p, k, robot, normal, frame):
+def _part_segments(sf, si, m, prm, rows, parts, p, k, robot, normal, frame):
     """scanline.part_rows for one part of robot ``k`` (pose ``robot``) in one view
     (``frame``: origin, right, axis, up as 12 floats; ``normal``: cos and sin of the
     part's azimuth in the world): append its row segments."""
@@ -385,7 +389,7 @@ def _part_segments(sf, si, m, prm, parts, p, k, robot, normal, frame):
     lo4, hi4 = _outline_window(relx, rely, tgx, tgy, robot[0] - ox, robot[1] - oy,
                                body_radius)
     for j in range(first, last + 1):
-        q = ((j + 0.5) - half) / focal
+        q = rows[0, j]
         gamma = big_a - q * big_b
         alpha = e1u - q * e1a
         beta = upz - q * axz
@@ -584,7 +588,7 @@ def angle_table(coarse: float) -> np.ndarray:
 
 
 @_jit
-def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, rows):
+def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs):
     """runs.blobs_from_runs + vrep_blob.pack_blobs for one view's runs ``ri[:n_runs]``:
     write its blobs, largest first, into the output slots of view (b, n)."""
     out_f, out_colour, out_source, out_valid, out_count = out
@@ -602,7 +606,7 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, rows):
         key[i] = ri[i, 0] * (ires + 2) + ri[i, 1]
         parent[i] = i
     _stable_order(key, order)
-    row_start, row_end = rows[0], rows[1]
+    row_start, row_end = row_runs[0], row_runs[1]
     row_start[:] = -1
     reach = 0
     for i in range(n_runs):
@@ -702,9 +706,9 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, rows):
 
 
 @_jit
-def _view(v, poses, disks, collected, prm, parts, normals, angles, grids, bufs, out):
+def _view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids, bufs, out):
     """One view's blobs; returns False when a buffer was too small (caller grows them)."""
-    sf, si, ri, cand_d, cand_r, lo, hi, work, fwork, rows = bufs
+    sf, si, ri, cand_d, cand_r, lo, hi, work, fwork, row_runs = bufs
     d_start, d_index, r_start, r_index, half, d_cells, r_cells = grids
     robots = poses.shape[1]
     b, n = v // robots, v % robots
@@ -724,8 +728,8 @@ def _view(v, poses, disks, collected, prm, parts, normals, angles, grids, bufs, 
     for a in range(n_d):
         d = cand_d[a]
         colour = 1 if collected[b, d] else 2  # COLOUR_RED, COLOUR_GREEN
-        m = _disk_segments(sf, si, m, prm, d, colour, disks[b, d, 0], disks[b, d, 1], ox, oy,
-                           c, s, s, -c)
+        m = _disk_segments(sf, si, m, prm, rows, d, colour, disks[b, d, 0], disks[b, d, 1],
+                           ox, oy, c, s, s, -c)
         if m < 0:
             return False
     n_r = 0
@@ -739,14 +743,14 @@ def _view(v, poses, disks, collected, prm, parts, normals, angles, grids, bufs, 
             if k == n:
                 continue
             for p in range(parts.shape[0]):
-                m = _part_segments(sf, si, m, prm, parts, p, k, poses[b, k], normals[b, k, p],
-                                   frame)
+                m = _part_segments(sf, si, m, prm, rows, parts, p, k, poses[b, k],
+                                   normals[b, k, p], frame)
                 if m < 0:
                     return False
     r = _runs(sf, si, m, ri, prm, n, cand_r, n_r, poses[b], frame, lo, hi)
     if r < 0:
         return False
-    _blobs(ri, r, prm, angles, disks.shape[1], b, n, out, work, fwork, rows)
+    _blobs(ri, r, prm, angles, disks.shape[1], b, n, out, work, fwork, row_runs)
     return True
 
 
@@ -762,7 +766,8 @@ _buffers_jit = _jit(_buffers)
 
 
 @_jit
-def _chunk(chunk, chunks, poses, disks, collected, prm, parts, normals, angles, grids, out):
+def _chunk(chunk, chunks, poses, disks, collected, prm, parts, normals, rows, angles, grids,
+           out):
     """Views ``[chunk * V / chunks, (chunk + 1) * V / chunks)``, with their own buffers
     (grown and the view redone when one is too small)."""
     robots = poses.shape[1]
@@ -772,7 +777,8 @@ def _chunk(chunk, chunks, poses, disks, collected, prm, parts, normals, angles, 
     v = chunk * n_views // chunks
     stop = (chunk + 1) * n_views // chunks
     while v < stop:
-        if _view(v, poses, disks, collected, prm, parts, normals, angles, grids, bufs, out):
+        if _view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids, bufs,
+                 out):
             v += 1
         else:
             segments, runs = 2 * segments, 2 * runs
@@ -785,30 +791,39 @@ def _prepare(poses, disks, prm, parts):
     every robot part (``normals`` ``(B, N, P, 2)``)."""
     batch, robots = poses.shape[0], poses.shape[1]
     half = _extent(poses, disks)
-    d_cells, r_cells = _grid_cells(half, prm[P_DISK_CELL]), _grid_cells(half, prm[P_ROBOT_CELL])
+    d_cells = _grid_cells(half, prm[P_DISK_CELL], disks.shape[1])
+    r_cells = _grid_cells(half, prm[P_ROBOT_CELL], robots)
     grids = (*_build_grid(disks, half, d_cells), *_build_grid(poses, half, r_cells), half,
              d_cells, r_cells)
+    res = int(prm[P_RES])
+    rows = np.empty((3, res))  # q, floor-line depth t and forward distance, per row
+    ct, st = prm[P_CT], prm[P_ST]
+    dz = prm[P_DISK_H] - prm[P_HEIGHT]
+    for j in range(res):
+        q = ((j + 0.5) - prm[P_HALF]) / prm[P_FOCAL]
+        t = dz / (q * ct - st)
+        rows[0, j], rows[1, j], rows[2, j] = q, t, t * (ct + q * st)
     normals = np.empty((batch, robots, parts.shape[0], 2))
     for b in range(batch):
         for k in range(robots):
             for p in range(parts.shape[0]):
                 az = poses[b, k, 2] + parts[p, 0]
                 normals[b, k, p, 0], normals[b, k, p, 1] = math.cos(az), math.sin(az)
-    return grids, normals
+    return grids, normals, rows
 
 
 @_jit
 def _observe_serial(poses, disks, collected, prm, parts, angles, out):
-    grids, normals = _prepare(poses, disks, prm, parts)
-    _chunk(0, 1, poses, disks, collected, prm, parts, normals, angles, grids, out)
+    grids, normals, rows = _prepare(poses, disks, prm, parts)
+    _chunk(0, 1, poses, disks, collected, prm, parts, normals, rows, angles, grids, out)
 
 
 @nb.njit(cache=True, error_model="numpy", parallel=True)
 def _observe_parallel(poses, disks, collected, prm, parts, angles, out, chunks):
-    grids, normals = _prepare(poses, disks, prm, parts)
+    grids, normals, rows = _prepare(poses, disks, prm, parts)
     for chunk in nb.prange(chunks):
-        _chunk(chunk, chunks, poses, disks, collected, prm, parts, normals, angles, grids,
-               out)
+        _chunk(chunk, chunks, poses, disks, collected, prm, parts, normals, rows, angles,
+               grids, out)
 
 
 def observe(poses, disks, collected, prm, parts, angles, out, threads):
