@@ -318,6 +318,7 @@ def _execute(todo: list[Batch], folder: ResultsDir, workers: int,
                 save(group, simulate_group(group, tick))
         return
     ctx = _pool_context()
+    _warm_up(groups)
     reports = ctx.Queue()
     pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
                                initargs=(reports,))
@@ -333,6 +334,21 @@ def _execute(todo: list[Batch], folder: ResultsDir, workers: int,
                     save(running.pop(future), future.result())
     finally:
         pool.shutdown(wait=False, cancel_futures=True)
+
+
+def _warm_up(groups: Sequence[tuple[Batch, ...]]) -> None:
+    """One step of each scenario here, before the pool forks: the compiled kernels
+    (``accel``) load (or compile) once and every forked worker inherits them."""
+    from .accel import numba_enabled
+    if not numba_enabled() or sys.platform != "linux":
+        return
+    from .engine import Simulation
+    for name in dict.fromkeys(g[0].scenario.name for g in groups):
+        first = next(g[0] for g in groups if g[0].scenario.name == name)
+        try:
+            Simulation(first.scenario, first.round_number, first.seeds[:1]).step()
+        except LuaScriptError:
+            pass  # the worker reports it, naming the trial
 
 
 def _pool_context() -> multiprocessing.context.BaseContext:
