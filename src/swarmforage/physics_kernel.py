@@ -94,11 +94,10 @@ def _resolve_contacts(previous, xy, radius, half, tolerance, iterations, near):
 
 
 @_jit
-def _integrate(pose, left, right, h, wheel_r, wheel_l):
+def _integrate(x, y, theta, left, right, h, wheel_r, wheel_l):
     """physics.integrate for one robot: the new (x, y, heading)."""
     v = wheel_r * (left + right) / 2.0
     w = wheel_r * (right - left) / wheel_l
-    theta = pose[2]
     turn = w * h
     if abs(turn) < 1e-9:
         dx = v * h * math.cos(theta + turn / 2)
@@ -106,7 +105,7 @@ def _integrate(pose, left, right, h, wheel_r, wheel_l):
     else:
         dx = v / w * (math.sin(theta + turn) - math.sin(theta))
         dy = -v / w * (math.cos(theta + turn) - math.cos(theta))
-    return pose[0] + dx, pose[1] + dy, (theta + turn + np.pi) % (2 * np.pi) - np.pi
+    return x + dx, y + dy, (theta + turn + np.pi) % (2 * np.pi) - np.pi
 
 
 @_jit
@@ -131,8 +130,9 @@ def _act_trial(b, poses, wheels, command, disks, collected_by, collected_step, s
                 else:
                     new = now + _clip(cmd - now, -prm[K_ACCEL], prm[K_ACCEL])
                 wheels[b, i, side] = _clip(new, -limit, limit)
-            x, y, th = _integrate(poses[b, i], wheels[b, i, 0], wheels[b, i, 1], prm[K_H],
-                                  prm[K_WHEEL_R], prm[K_WHEEL_L])
+            x, y, th = _integrate(poses[b, i, 0], poses[b, i, 1], poses[b, i, 2],
+                                  wheels[b, i, 0], wheels[b, i, 1], prm[K_H], prm[K_WHEEL_R],
+                                  prm[K_WHEEL_L])
             previous[i, 0], previous[i, 1] = poses[b, i, 0], poses[b, i, 1]
             xy[i, 0], xy[i, 1] = x, y
             poses[b, i, 2] = th

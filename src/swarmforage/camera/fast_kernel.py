@@ -166,8 +166,8 @@ def _shadow_interval(q0x, q0y, qwx, qwy, cx, cy, radius):
 
 
 @_jit
-def _may_hide(sf, cx, cy, radius, fx, fy, rx, ry):
-    """Can the body at ``(cx, cy)`` (relative to the camera) hide part of segment ``sf``?
+def _may_hide(sf, s, cx, cy, radius, fx, fy, rx, ry):
+    """Can the body at ``(cx, cy)`` (relative to the camera) hide part of segment ``s``?
 
     A conservative test, looser than ``fast._may_occlude`` (never false where that is
     true), without its arc functions: the body must be nearer than the segment's farther
@@ -175,9 +175,9 @@ def _may_hide(sf, cx, cy, radius, fx, fy, rx, ry):
     forward`` of the body's tangent rays must overlap those of the ends. A body it keeps
     needlessly gets an exact shadow interval that misses the segment: no piece changes.
     """
-    q0x, q0y, qwx, qwy = sf[6], sf[7], sf[8], sf[9]
-    e0x, e0y = q0x + sf[0] * qwx, q0y + sf[0] * qwy
-    e1x, e1y = q0x + sf[1] * qwx, q0y + sf[1] * qwy
+    q0x, q0y, qwx, qwy = sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9]
+    e0x, e0y = q0x + sf[s, 0] * qwx, q0y + sf[s, 0] * qwy
+    e1x, e1y = q0x + sf[s, 1] * qwx, q0y + sf[s, 1] * qwy
     far = math.sqrt(_max(e0x * e0x + e0y * e0y, e1x * e1x + e1y * e1y))
     d2 = cx * cx + cy * cy
     if math.sqrt(d2) - radius >= far * (1 + 1e-9) + 1e-12:
@@ -333,10 +333,11 @@ def _disk_segments(sf, si, m, prm, rows, d, item_colour, dx, dy, ox, oy, fx, fy,
 
 
 @_jit
-def _part_segments(sf, si, m, prm, rows, parts, p, k, robot, normal, frame):
-    """scanline.part_rows for one part of robot ``k`` (pose ``robot``) in one view
-    (``frame``: origin, right, axis, up as 12 floats; ``normal``: cos and sin of the
-    part's azimuth in the world): append its row segments."""
+def _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame):
+    """scanline.part_rows for part ``p`` of robot ``k`` of trial ``b`` in one view
+    (``frame``: origin, right, axis, up as 12 floats; ``normals``: cos and sin of every
+    part's azimuth in the world): append its row segments. (Indices, not slices, are
+    passed: a slice costs two atomic reference counts, which showed in the profile.)"""
     res, focal, half, near, far = (prm[P_RES], prm[P_FOCAL], prm[P_HALF], prm[P_NEAR],
                                    prm[P_FAR])
     body_radius = prm[P_ROBOT_R]
@@ -344,8 +345,9 @@ def _part_segments(sf, si, m, prm, rows, parts, p, k, robot, normal, frame):
     rtx, rty, rtz = frame[3], frame[4], frame[5]
     axx, axy, axz = frame[6], frame[7], frame[8]
     upx, upy, upz = frame[9], frame[10], frame[11]
-    nx, ny = normal[0], normal[1]
-    tx, ty = robot[0] + body_radius * nx, robot[1] + body_radius * ny
+    nx, ny = normals[b, k, p, 0], normals[b, k, p, 1]
+    rx_, ry_ = poses[b, k, 0], poses[b, k, 1]
+    tx, ty = rx_ + body_radius * nx, ry_ + body_radius * ny
     if not (ox - tx) * nx + (oy - ty) * ny > 0:
         return m
     tgx, tgy, tgz = -ny, nx, 0.0
@@ -386,7 +388,7 @@ def _part_segments(sf, si, m, prm, rows, parts, p, k, robot, normal, frame):
     e1a = _dot3(tgx, tgy, tgz, axx, axy, axz)
     x0 = _dot3(relx, rely, relz, rtx, rty, rtz)
     xw = _dot3(tgx, tgy, tgz, rtx, rty, rtz)
-    lo4, hi4 = _outline_window(relx, rely, tgx, tgy, robot[0] - ox, robot[1] - oy,
+    lo4, hi4 = _outline_window(relx, rely, tgx, tgy, rx_ - ox, ry_ - oy,
                                body_radius)
     for j in range(first, last + 1):
         q = rows[0, j]
@@ -431,7 +433,7 @@ def _runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, hi):
             if k == own or k == owner:
                 continue
             cx, cy = trial_xy[k, 0] - ox, trial_xy[k, 1] - oy
-            if not _may_hide(sf[s], cx, cy, radius, fx, fy, rx, ry):
+            if not _may_hide(sf, s, cx, cy, radius, fx, fy, rx, ry):
                 continue
             l_, h_ = _shadow_interval(sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9], cx, cy, radius)
             # insert by lo, after equal ones (numpy's argsort is stable on short rows)
@@ -743,8 +745,8 @@ def _view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids, 
             if k == n:
                 continue
             for p in range(parts.shape[0]):
-                m = _part_segments(sf, si, m, prm, rows, parts, p, k, poses[b, k],
-                                   normals[b, k, p], frame)
+                m = _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals,
+                                   frame)
                 if m < 0:
                     return False
     r = _runs(sf, si, m, ri, prm, n, cand_r, n_r, poses[b], frame, lo, hi)

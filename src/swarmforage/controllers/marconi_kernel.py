@@ -48,18 +48,19 @@ def _choice3(key, stream, step, index):
 
 
 @_jit
-def _biggest(valid, size, x, y, mask_kind, orient, colour):
-    """``marconi.biggest``: (found, x, y) of the first largest blob of the kind asked
-    (0: e-puck blobs, orientation != 0; 1: green blobs)."""
+def _biggest(b, i, valid, size, x, y, mask_kind, orient, colour):
+    """``marconi.biggest`` for robot (b, i): (found, x, y) of the first largest blob of
+    the kind asked (0: e-puck blobs, orientation != 0; 1: green blobs)."""
     best, best_size = 0, -np.inf
     found = False
-    for k in range(valid.shape[0]):
-        ok = valid[k] and (orient[k] != 0 if mask_kind == 0 else colour[k] == _COLOUR_GREEN)
+    for k in range(valid.shape[2]):
+        ok = valid[b, i, k] and (orient[b, i, k] != 0 if mask_kind == 0
+                                 else colour[b, i, k] == _COLOUR_GREEN)
         if ok:
             found = True
-            if size[k] > best_size:
-                best, best_size = k, size[k]
-    return found, x[best], y[best]
+            if size[b, i, k] > best_size:
+                best, best_size = k, size[b, i, k]
+    return found, x[b, i, best], y[b, i, best]
 
 
 @_jit
@@ -72,27 +73,25 @@ def decide(prox, valid, size, orient, xs, ys, colour, weights, keys, step, w_str
     foraging = opt[O_FORAGING] > 0
     for b in range(batch):
         for i in range(robots):
-            p = prox[b, i]
             num, den, obstacle = 0.0, 0.0, False
             for s in range(6):
-                num = p[s] * weights[s] if s == 0 else num + p[s] * weights[s]
-                den = p[s] if s == 0 else den + p[s]
-                obstacle = obstacle or p[s] != opt[O_NO_DETECTION]
+                d = prox[b, i, s]
+                num = d * weights[s] if s == 0 else num + d * weights[s]
+                den = d if s == 0 else den + d
+                obstacle = obstacle or d != opt[O_NO_DETECTION]
             alpha_r = num / den
             front = False
             for s in range(1, 5):
-                front = front or p[s] < opt[O_STOP]
+                front = front or prox[b, i, s] < opt[O_STOP]
             vx[b, i] = 0.0 if front else opt[O_SPEED]
             random_alpha = opt[O_RANDOM] * _choice3(keys[b], w_stream, step, i)
-            seen, ex, ey = _biggest(valid[b, i], size[b, i], xs[b, i], ys[b, i], 0,
-                                    orient[b, i], colour[b, i])
+            seen, ex, ey = _biggest(b, i, valid, size, xs, ys, 0, orient, colour)
             flag[b, i] = flag[b, i] or seen
             search[b, i] = False
             if foraging:
                 if front and alpha_r == 0:
                     alpha_r = np.pi * _choice3(keys[b], front_stream, step, i)
-                green, gx, gy = _biggest(valid[b, i], size[b, i], xs[b, i], ys[b, i], 1,
-                                         orient[b, i], colour[b, i])
+                green, gx, gy = _biggest(b, i, valid, size, xs, ys, 1, orient, colour)
                 if obstacle:
                     state[b, i], alpha[b, i] = 2, alpha_r
                 elif green:
