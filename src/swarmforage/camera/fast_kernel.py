@@ -502,21 +502,29 @@ def _union(parent, a, b):
 
 
 @_jit
-def _areas(px, py, m, table, rows, count, area, box):
-    """Bounding boxes of the points ``px, py[:m]`` rotated by the ``count`` (<= 4) angles
-    whose ``(cos, sin)`` are ``table[rows[k]]``: areas into ``area``, extents into
-    ``box`` ``(4, 4)`` (x0, x1, y0, y1), all angles in one pass over the points."""
-    for k in range(count):
-        box[k, 0], box[k, 1], box[k, 2], box[k, 3] = _INF, -_INF, _INF, -_INF
+def _areas(px, py, m, table, rows, area, box):
+    """Bounding boxes of the points ``px, py[:m]`` rotated by the 4 angles whose
+    ``(cos, sin)`` are ``table[rows[k]]``: areas into ``area``, extents into ``box``
+    ``(4, 4)`` (x0, x1, y0, y1); one pass over the points, the 4 angles side by side."""
+    c0, s0, c1, s1 = table[rows[0], 0], table[rows[0], 1], table[rows[1], 0], table[rows[1], 1]
+    c2, s2, c3, s3 = table[rows[2], 0], table[rows[2], 1], table[rows[3], 0], table[rows[3], 1]
+    a0 = a1 = a2 = a3 = b0 = b1 = b2 = b3 = _INF  # minima of x and y per angle
+    e0 = e1 = e2 = e3 = f0 = f1 = f2 = f3 = -_INF  # maxima
     for q in range(m):
         x_, y_ = px[q], py[q]
-        for k in range(count):
-            ca, sa = table[rows[k], 0], table[rows[k], 1]
-            x = x_ * ca - y_ * sa
-            y = x_ * sa + y_ * ca
-            box[k, 0], box[k, 1] = _min(box[k, 0], x), _max(box[k, 1], x)
-            box[k, 2], box[k, 3] = _min(box[k, 2], y), _max(box[k, 3], y)
-    for k in range(count):
+        x, y = x_ * c0 - y_ * s0, x_ * s0 + y_ * c0
+        a0, e0, b0, f0 = _min(a0, x), _max(e0, x), _min(b0, y), _max(f0, y)
+        x, y = x_ * c1 - y_ * s1, x_ * s1 + y_ * c1
+        a1, e1, b1, f1 = _min(a1, x), _max(e1, x), _min(b1, y), _max(f1, y)
+        x, y = x_ * c2 - y_ * s2, x_ * s2 + y_ * c2
+        a2, e2, b2, f2 = _min(a2, x), _max(e2, x), _min(b2, y), _max(f2, y)
+        x, y = x_ * c3 - y_ * s3, x_ * s3 + y_ * c3
+        a3, e3, b3, f3 = _min(a3, x), _max(e3, x), _min(b3, y), _max(f3, y)
+    box[0, 0], box[0, 1], box[0, 2], box[0, 3] = a0, e0, b0, f0
+    box[1, 0], box[1, 1], box[1, 2], box[1, 3] = a1, e1, b1, f1
+    box[2, 0], box[2, 1], box[2, 2], box[2, 3] = a2, e2, b2, f2
+    box[3, 0], box[3, 1], box[3, 2], box[3, 3] = a3, e3, b3, f3
+    for k in range(4):
         area[k] = (box[k, 1] - box[k, 0]) * (box[k, 3] - box[k, 2])
 
 
@@ -529,7 +537,8 @@ def _rectangle_search(px, py, m, table, rows, area, box):
     * 5 + o3`` for coarse angle ``k`` and refinements ``o`` (0 = stayed, 1-4 = offset -2,
     -1, +1, +2), as ``(cos, sin, cos(-a), sin(-a), a)`` computed by numpy with the search's
     own arithmetic (``angle_table``), so no sine is evaluated here. Candidates of a stage
-    are measured together; the first strictly smaller area wins, as in V-REP."""
+    are measured together; the first strictly smaller area wins, as in V-REP; the winner's
+    box is kept, as the final re-measurement would give the same numbers."""
     x0, x1, y0, y1 = _INF, -_INF, _INF, -_INF
     for q in range(m):
         x0, x1 = _min(x0, px[q]), _max(x1, px[q])
@@ -540,27 +549,28 @@ def _rectangle_search(px, py, m, table, rows, area, box):
     if w > 0 and h > 0:
         for k in range(4):
             rows[k] = k * 125
-        _areas(px, py, m, table, rows, 4, area, box)
+        _areas(px, py, m, table, rows, area, box)
         best, best_s = 0, _INF
+        bx0, bx1, by0, by1 = 0.0, 0.0, 0.0, 0.0
         for k in range(4):
             if area[k] < best_s:
                 best, best_s = rows[k], area[k]
+                bx0, bx1, by0, by1 = box[k, 0], box[k, 1], box[k, 2], box[k, 3]
         scale = 25
         for _ in range(3):
             for o in range(4):
                 rows[o] = best + (o + 1) * scale
-            _areas(px, py, m, table, rows, 4, area, box)
+            _areas(px, py, m, table, rows, area, box)
             moved = best
             for o in range(4):
                 if area[o] < best_s:
                     moved, best_s = rows[o], area[o]
+                    bx0, bx1, by0, by1 = box[o, 0], box[o, 1], box[o, 2], box[o, 3]
             best = moved
             scale //= 5
-        rows[0] = best
-        _areas(px, py, m, table, rows, 1, area, box)
-        mx, my = (box[0, 0] + box[0, 1]) / 2, (box[0, 2] + box[0, 3]) / 2
+        mx, my = (bx0 + bx1) / 2, (by0 + by1) / 2
         cb, sb = table[best, 2], table[best, 3]
-        angle, w, h = table[best, 4], box[0, 1] - box[0, 0], box[0, 3] - box[0, 2]
+        angle, w, h = table[best, 4], bx1 - bx0, by1 - by0
         cx, cy = mx * cb - my * sb, mx * sb + my * cb
     return -angle, cx + 0.5, cy + 0.5, w, h
 
