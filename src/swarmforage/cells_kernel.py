@@ -56,15 +56,27 @@ def maybe_grid(xy, cell, dense):
 
 
 @_jit
-def neighbours(out, xy, i, grid, reach2, dense):
-    """Fill ``out`` with the robots within sqrt(``reach2``) of robot ``i`` (itself
-    excluded), in increasing order; return their number."""
-    px, py = xy[i, 0], xy[i, 1]
+def sort_ascending(out, n):
+    """Insertion sort of ``out[:n]`` in place (short lists, mostly in order already)."""
+    for a in range(1, n):
+        v = out[a]
+        k = a - 1
+        while k >= 0 and out[k] > v:
+            out[k + 1] = out[k]
+            k -= 1
+        out[k + 1] = v
+
+
+@_jit
+def near(out, xy, px, py, skip, grid, reach2, dense):
+    """Fill ``out`` with the points of ``xy`` (other than index ``skip``) within
+    sqrt(``reach2``) of ``(px, py)``, in increasing order; return their number. The
+    squared distance is ``(px - x)^2 + (py - y)^2``, as the numpy path computes it."""
     count = 0
     if dense:
         for j in range(xy.shape[0]):
             dx, dy = px - xy[j, 0], py - xy[j, 1]
-            if j != i and dx * dx + dy * dy <= reach2:
+            if j != skip and dx * dx + dy * dy <= reach2:
                 out[count] = j
                 count += 1
         return count
@@ -77,14 +89,14 @@ def neighbours(out, xy, i, grid, reach2, dense):
             for k in range(start[c], start[c + 1]):
                 j = index[k]
                 dx, dy = px - xy[j, 0], py - xy[j, 1]
-                if j != i and dx * dx + dy * dy <= reach2:
+                if j != skip and dx * dx + dy * dy <= reach2:
                     out[count] = j
                     count += 1
-    for a in range(1, count):  # increasing order, as the numpy pairs come
-        v = out[a]
-        k = a - 1
-        while k >= 0 and out[k] > v:
-            out[k + 1] = out[k]
-            k -= 1
-        out[k + 1] = v
+    sort_ascending(out, count)
     return count
+
+
+@_jit
+def neighbours(out, xy, i, grid, reach2, dense):
+    """:func:`near` for robot ``i`` itself: the other robots within reach."""
+    return near(out, xy, xy[i, 0], xy[i, 1], i, grid, reach2, dense)

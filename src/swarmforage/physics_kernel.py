@@ -16,7 +16,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .cells_kernel import DENSE_LIMIT, maybe_grid, neighbours
+from .cells_kernel import DENSE_LIMIT, maybe_grid, near, neighbours
 
 #: Layout of the ``prm`` array: sub-step [s], sub-steps, motor model (0 instant, 1 lag,
 #: 2 limited), lag factor, acceleration bound per sub-step, body radius, arena half side,
@@ -177,31 +177,18 @@ def _collect(poses, disks, collected_by, collected_step, step, limit, newly):
     dense = n * d <= DENSE_COLLECT
     xy = poses[:, :2].copy()
     grid = maybe_grid(xy, math.sqrt(limit), dense)
+    close = np.empty(max(n, 1), np.int64)
     for k in range(d):
         newly[k] = -1
         if collected_by[k] >= 0:
             continue
         best, best_d2 = -1, np.inf
-        dx0, dy0 = disks[k, 0], disks[k, 1]
-        if dense:
-            for i in range(n):
-                dx, dy = xy[i, 0] - dx0, xy[i, 1] - dy0
-                d2 = dx * dx + dy * dy
-                if d2 < best_d2:
-                    best, best_d2 = i, d2
-        else:
-            x0, y0, size, side, start, index = grid
-            gx = min(max(int((dx0 - x0) / size), 0), side - 1)
-            gy = min(max(int((dy0 - y0) / size), 0), side - 1)
-            for cy in range(max(gy - 1, 0), min(gy + 2, side)):
-                for cx in range(max(gx - 1, 0), min(gx + 2, side)):
-                    c = cy * side + cx
-                    for a in range(start[c], start[c + 1]):
-                        i = index[a]
-                        dx, dy = xy[i, 0] - dx0, xy[i, 1] - dy0
-                        d2 = dx * dx + dy * dy
-                        if d2 < best_d2 or (d2 == best_d2 and i < best):
-                            best, best_d2 = i, d2
+        for a in range(near(close, xy, disks[k, 0], disks[k, 1], -1, grid, limit, dense)):
+            i = close[a]
+            dx, dy = xy[i, 0] - disks[k, 0], xy[i, 1] - disks[k, 1]
+            d2 = dx * dx + dy * dy
+            if d2 < best_d2:  # increasing index: the first of equals wins
+                best, best_d2 = i, d2
         if best >= 0 and best_d2 < limit:
             newly[k] = best
             collected_by[k] = best

@@ -32,6 +32,8 @@ import math
 import numba as nb
 import numpy as np
 
+from ..cells_kernel import sort_ascending
+
 #: Layout of the ``prm`` float array the kernel reads its scalars from.
 (P_RES, P_FOCAL, P_NEAR, P_FAR, P_HALF, P_TAN_HALF, P_HEIGHT, P_OFFSET, P_CT, P_ST,
  P_DISK_R, P_DISK_H, P_ROBOT_R, P_REACH, P_FLOOR_RANGE, P_ROBOT_RANGE, P_TAN_WEDGE,
@@ -284,14 +286,8 @@ def _candidates(out, b, xy, start, index, cells, half, ox, oy, fx, fy, rx, ry, e
                     return -1
                 out[n] = i
                 n += 1
-    if (gx1 > gx0 or gy1 > gy0) and n > 1:  # several cells: restore index order
-        for a in range(1, n):
-            v = out[a]
-            k = a - 1
-            while k >= 0 and out[k] > v:
-                out[k + 1] = out[k]
-                k -= 1
-            out[k + 1] = v
+    if gx1 > gx0 or gy1 > gy0:  # several cells: restore index order
+        sort_ascending(out, n)
     return n
 
 
