@@ -17,8 +17,9 @@ away, behind the camera or off-image.
 
 Vectorised over trials, robots and objects: no Python loop over any of them (the only loops
 are over the 2 tangent rays / 2 circle roots in the shadow test and the 4 stages of
-V-REP's rectangle search). Cost, measured by ``benchmarks/bench_camera.py``: about 11 ms of
-CPU per step for 40 trials x 5 robots x 40 disks, 1.7 ms for one trial.
+V-REP's rectangle search). With numba installed, ``observe`` runs the same computation as
+one compiled kernel instead (``fast_kernel``: same numbers, bit for bit, about 20 times
+faster; ``python -m benchmarks --only camera`` measures both).
 
 Where it is not pixel-exact (measured against ``ReferenceCamera``, see the tests: 100 %
 of 1467 reference blobs agree on the test scenes): only robot *bodies* occlude here, so the
