@@ -596,7 +596,7 @@ def angle_table(coarse: float) -> np.ndarray:
 
 
 @_jit
-def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs):
+def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, weights):
     """runs.blobs_from_runs + vrep_blob.pack_blobs for one view's runs ``ri[:n_runs]``:
     write its blobs, largest first, into the output slots of view (b, n)."""
     out_f, out_colour, out_source, out_valid, out_count = out
@@ -686,19 +686,24 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs):
                     pos = j
             if pos >= 0 and ri[order[pos], 2] >= pi:
                 colour = ri[order[pos], 4]
-        # dominant source: most pixels, ties to the lowest index (disks before robots)
+        # dominant source: most pixels, ties to the lowest index (disks before robots);
+        # pixel counts are summed per object in ``weights`` (zero again afterwards)
         best_index, best_weight, has_robot = -1, -1.0, False
-        for a in range(mem.shape[0]):
+        for a in range(m):
+            run = order[mem[a]]
+            item = ri[run, 3]
+            weights[item if item >= 0 else n_disks + (-item - 1)] += float(ri[run, 2]
+                                                                           - ri[run, 1] + 1)
+        for a in range(m):
             item = ri[order[mem[a]], 3]
             index = item if item >= 0 else n_disks + (-item - 1)
-            if item < 0:
-                has_robot = True
-            weight = 0.0
-            for c in range(mem.shape[0]):
-                if ri[order[mem[c]], 3] == item:
-                    weight += float(ri[order[mem[c]], 2] - ri[order[mem[c]], 1] + 1)
+            has_robot = has_robot or item < 0
+            weight = weights[index]
             if weight > best_weight or (weight == best_weight and index < best_index):
                 best_index, best_weight = index, weight
+        for a in range(m):
+            item = ri[order[mem[a]], 3]
+            weights[item if item >= 0 else n_disks + (-item - 1)] = 0.0
         source = best_index if best_index < n_disks else -(best_index - n_disks + 1)
         if prm[P_PAPER_RULE] > 0 and not has_robot:
             orient = 0.0
@@ -716,7 +721,7 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs):
 @_jit
 def _view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids, bufs, out):
     """One view's blobs; returns False when a buffer was too small (caller grows them)."""
-    sf, si, ri, cand_d, cand_r, lo, hi, work, fwork, row_runs = bufs
+    sf, si, ri, cand_d, cand_r, lo, hi, work, fwork, row_runs, weights = bufs
     d_start, d_index, r_start, r_index, half, d_cells, r_cells = grids
     robots = poses.shape[1]
     b, n = v // robots, v % robots
@@ -758,7 +763,7 @@ def _view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids, 
     r = _runs(sf, si, m, ri, prm, n, cand_r, n_r, poses[b], frame, lo, hi)
     if r < 0:
         return False
-    _blobs(ri, r, prm, angles, disks.shape[1], b, n, out, work, fwork, row_runs)
+    _blobs(ri, r, prm, angles, disks.shape[1], b, n, out, work, fwork, row_runs, weights)
     return True
 
 
@@ -767,7 +772,7 @@ def _buffers(segments, runs, disks, robots, res):
             np.empty((runs, _RUN_I), np.int64), np.empty(disks, np.int64),
             np.empty(robots, np.int64), np.empty(robots + 1), np.empty(robots + 1),
             np.empty((9, runs + 1), np.int64), np.empty((9, max(2 * runs, 4))),
-            np.empty((2, res + 1), np.int64))
+            np.empty((2, res + 1), np.int64), np.zeros(disks + robots))
 
 
 _buffers_jit = _jit(_buffers)
