@@ -19,6 +19,7 @@ import importlib.util
 import os
 
 _enabled: bool | None = None
+_parallel = True
 
 
 def numba_enabled() -> bool:
@@ -39,3 +40,16 @@ def use_numba(enabled: bool) -> bool:
         raise ImportError("numba is not installed: pip install swarmforage[fast]")
     _enabled = enabled
     return previous
+
+
+def parallel_enabled() -> bool:
+    """Whether large batches may use numba's threads (see :func:`use_parallel`)."""
+    return _parallel
+
+
+def use_parallel(enabled: bool) -> None:
+    """Allow or forbid numba's threads in this process. Pool workers forbid them: the pool
+    already keeps every core busy, and a forked process must not enter an OpenMP
+    parallel region its parent may have started (GNU OpenMP is not fork-safe)."""
+    global _parallel
+    _parallel = enabled

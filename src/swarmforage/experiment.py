@@ -364,6 +364,8 @@ _reports: "multiprocessing.Queue | None" = None  # set in each pool worker by _i
 def _init_worker(reports: "multiprocessing.Queue") -> None:
     global _reports
     _reports = reports
+    from .accel import use_parallel
+    use_parallel(False)  # the pool is the parallelism (accel.use_parallel)
 
 
 def _pool_group(group: tuple[Batch, ...]) -> list[BatchResult]:

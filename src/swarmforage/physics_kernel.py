@@ -16,6 +16,7 @@ import math
 import numba as nb
 import numpy as np
 
+from .accel import parallel_enabled
 from .cells_kernel import DENSE_LIMIT, maybe_grid, near, neighbours
 
 #: Layout of the ``prm`` array: sub-step [s], sub-steps, motor model (0 instant, 1 lag,
@@ -165,7 +166,8 @@ def act(poses, wheels, command, disks, collected_by, collected_step, step, prm, 
     ``collected_step``; ``newly`` ``(B, D)`` gets the robot collecting each disk (-1).
     Trials run on numba's threads when there is enough work to pay for waking them
     (``PARALLEL_ROBOTS``): on a busy machine a parallel region waits for every thread."""
-    run = _act_parallel if poses.shape[0] * poses.shape[1] >= PARALLEL_ROBOTS else _act_serial
+    big = poses.shape[0] * poses.shape[1] >= PARALLEL_ROBOTS
+    run = _act_parallel if big and parallel_enabled() else _act_serial
     run(poses, wheels, command, disks, collected_by, collected_step, step, prm, newly)
 
 

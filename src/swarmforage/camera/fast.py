@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..accel import numba_enabled
+from ..accel import numba_enabled, parallel_enabled
 from .appearance import BODY_HEIGHT, WHEEL_RADIUS, saturated_parts
 from .geometry import CameraFrames, Intrinsics, camera_frames, row_offsets
 from .runs import Runs, blobs_from_runs
@@ -188,7 +188,8 @@ class FastCamera:
         fast_kernel.observe(poses, np.ascontiguousarray(scene.disks_xy, dtype=np.float64),
                             np.ascontiguousarray(scene.collected, dtype=np.bool_),
                             self._params(scene), *self._kernel_tables,
-                            (floats, colour, source, valid, count), numba.get_num_threads())
+                            (floats, colour, source, valid, count),
+                            numba.get_num_threads() if parallel_enabled() else 1)
         return BlobObservation(valid, *floats, colour=colour, source=source, count=count)
 
     def _part_table(self) -> np.ndarray:
