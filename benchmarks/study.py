@@ -10,6 +10,7 @@ import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
 
+from swarmforage.accel import use_parallel
 from swarmforage.experiment import PAPER_SCENARIOS, group_batches, plan, simulate_group
 from swarmforage.scenario import load_scenario
 
@@ -38,7 +39,8 @@ def simulate(workers: int = 2) -> float:
     simulate_group(groups[-1][:1])  # warm-up in the parent: kernels load before the fork
     context = multiprocessing.get_context("fork" if sys.platform == "linux" else "spawn")
     start = time.perf_counter()
-    with ProcessPoolExecutor(workers, mp_context=context) as pool:
+    with ProcessPoolExecutor(workers, mp_context=context, initializer=use_parallel,
+                             initargs=(False,)) as pool:  # as the runner's workers
         list(pool.map(simulate_group, groups))
     return time.perf_counter() - start
 
