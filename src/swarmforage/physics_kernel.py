@@ -185,8 +185,11 @@ def _collect(poses, disks, collected_by, collected_step, step, limit, newly):
         if collected_by[k] >= 0:
             continue
         best, best_d2 = -1, np.inf
-        for a in range(near(close, xy, disks[k, 0], disks[k, 1], -1, grid, limit, dense)):
-            i = close[a]
+        # every robot (small swarms), or the few a cell list finds around the disk
+        count = n if dense else near(close, xy, disks[k, 0], disks[k, 1], -1, grid, limit,
+                                     False)
+        for a in range(count):
+            i = a if dense else close[a]
             dx, dy = xy[i, 0] - disks[k, 0], xy[i, 1] - disks[k, 1]
             d2 = dx * dx + dy * dy
             if d2 < best_d2:  # increasing index: the first of equals wins

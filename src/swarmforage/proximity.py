@@ -8,6 +8,8 @@ point of the 3-D cone lies in the sensor's horizontal plane and a 2-D sector is 
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from .accel import numba_enabled
@@ -86,16 +88,15 @@ def read_proximity(poses: np.ndarray, spec: ProximitySpec, arena_half: float,
     Runs ``proximity_kernel`` when numba is enabled, else numpy: the same numbers.
     """
     batch, robots, _ = poses.shape
+    if numba_enabled():
+        noisy = spec.noise_std > 0 and rng is not None
+        noise = (spec.noise_std * rng.normal(NOISE_STREAM, step, (robots, 8)) if noisy
+                 else _NO_NOISE)
+        return _read_compiled(np.ascontiguousarray(poses, dtype=np.float64),
+                              *_kernel_params(spec, arena_half, robot_radius, noisy), noise)
     angles = sensor_angles(spec)
     half_open = np.deg2rad(spec.opening_deg) / 2.0
     wall_reach = spec.ring_radius + spec.range
-    if numba_enabled():
-        noise = (spec.noise_std * rng.normal(NOISE_STREAM, step, (robots, len(angles)))
-                 if spec.noise_std > 0 and rng is not None else np.zeros((0, 0, 0)))
-        return _read_compiled(np.ascontiguousarray(poses, dtype=np.float64), angles,
-                              np.array([spec.ring_radius, spec.range, half_open, arena_half,
-                                        robot_radius, wall_reach + robot_radius,
-                                        spec.no_detection, float(noise.size > 0)]), noise)
     dist = np.full((batch, robots, len(angles)), np.inf)
 
     near_wall = np.nonzero((np.abs(poses[..., :2]) > arena_half - wall_reach).any(axis=-1))
@@ -121,6 +122,21 @@ def read_proximity(poses: np.ndarray, spec: ProximitySpec, arena_half: float,
         noisy = dist + spec.noise_std * rng.normal(NOISE_STREAM, step, (robots, len(angles)))
         dist = np.clip(noisy, 0.0, spec.range)
     return np.where(detected, dist, spec.no_detection)
+
+
+_NO_NOISE = np.zeros((0, 0, 0))
+
+
+@functools.lru_cache(maxsize=64)
+def _kernel_params(spec: ProximitySpec, arena_half: float, robot_radius: float,
+                   noisy: bool) -> tuple[np.ndarray, np.ndarray]:
+    """``proximity_kernel``'s sensor angles and scalars (``Q_*``), as the numpy path
+    computes them; cached, as they change only with the scene."""
+    wall_reach = spec.ring_radius + spec.range
+    prm = np.array([spec.ring_radius, spec.range, np.deg2rad(spec.opening_deg) / 2.0,
+                    arena_half, robot_radius, wall_reach + robot_radius, spec.no_detection,
+                    float(noisy)])
+    return sensor_angles(spec), prm
 
 
 def _read_compiled(poses: np.ndarray, angles: np.ndarray, prm: np.ndarray,

@@ -118,6 +118,8 @@ class Marconi2019(Controller):
     def __init__(self, options: MarconiOptions, context) -> None:
         super().__init__(options, context)
         self.epuck_flag = np.zeros((context.batch, context.robots), dtype=bool)
+        #: ``marconi_kernel``'s option arrays, per (foraging, no-detection reading).
+        self._options_table: dict[tuple[bool, float], np.ndarray] = {}
 
     def act(self, obs: Observation) -> Action:
         """Table I for every robot; the compiled kernels (``marconi_kernel``) when numba
@@ -172,7 +174,10 @@ class Marconi2019(Controller):
         shape = obs.proximity.shape[:2]
         state, search = np.empty(shape, dtype=np.int8), np.empty(shape, dtype=bool)
         alpha, ratio, vx = np.zeros(shape), np.zeros(shape), np.empty(shape)
-        opt = self._kernel_options(foraging, obs.no_detection)
+        key = (foraging, obs.no_detection)
+        if key not in self._options_table:
+            self._options_table[key] = self._kernel_options(*key)
+        opt = self._options_table[key]
         b = obs.blobs
         mk.decide(obs.proximity, b.valid, b.size, b.orientation, b.x, b.y, b.colour,
                   _AVOIDER_WEIGHTS if foraging else -_AVOIDER_WEIGHTS,
