@@ -135,15 +135,12 @@ def simulate_batch(batch: Batch, progress: Callable[[int], None] | None = None) 
 
 def group_batches(batches: Sequence[Batch], workers: int) -> list[tuple[Batch, ...]]:
     """Batches of one scenario merged into groups simulated as one :class:`Simulation`
-    (trials of several rounds side by side), so that a run takes fewer, larger steps: a
-    scenario's batches are split into about as many groups as its share of the work
-    calls for on ``workers`` processes (at most :data:`MAX_BATCH` trials a group).
-    Trials are independent, so grouping changes no number; batches that record stay
-    alone (a recording is of one round). Largest groups first, for the pool."""
-    def cost(b: Batch) -> int:  # robot-steps
-        return b.work * b.scenario.robots.count
-
-    total = sum(cost(b) for b in batches)
+    (trials of several rounds side by side), so that a run takes fewer, larger steps:
+    each scenario's batches are split into ``workers`` groups (fewer if it has fewer
+    batches; at most :data:`MAX_BATCH` trials a group), so that every worker gets a share
+    of every scenario. Trials are independent, so grouping changes no number; batches
+    that record stay alone (a recording is of one round). Largest groups first, for the
+    pool."""
     groups: list[tuple[Batch, ...]] = []
     for name in dict.fromkeys(b.scenario.name for b in batches):
         own = [b for b in batches if b.scenario.name == name]
@@ -151,9 +148,7 @@ def group_batches(batches: Sequence[Batch], workers: int) -> list[tuple[Batch, .
         free = [b for b in own if b.record is None]
         if not free:
             continue
-        count = max(1, min(len(free), round(workers * sum(cost(b) for b in free)
-                                            / max(total, 1))))
-        size = -(-len(free) // count)
+        size = -(-len(free) // max(1, min(len(free), workers)))
         current: list[Batch] = []
         for b in free:
             if current and (len(current) == size or sum(len(c.trials) for c in current)
@@ -162,7 +157,7 @@ def group_batches(batches: Sequence[Batch], workers: int) -> list[tuple[Batch, .
                 current = []
             current.append(b)
         groups.append(tuple(current))
-    return sorted(groups, key=lambda g: -sum(cost(b) for b in g))
+    return sorted(groups, key=lambda g: -sum(b.work * b.scenario.robots.count for b in g))
 
 
 def simulate_group(group: Sequence[Batch], progress: Callable[[int], None] | None = None
