@@ -16,7 +16,7 @@ from .accel import numba_enabled
 from .camera import make_camera
 from .camera.spec import CameraScene
 from .controllers import ControllerContext, Observation, build_controller
-from .physics import (OVERLAP_TOLERANCE, PUSH_ITERATIONS, collect_disks, integrate,
+from .physics import (collect_disks, integrate,
                       motor_response, resolve_contacts)
 from .proximity import read_proximity
 from .recording import Recorder, RecordSpec, scene_meta
@@ -62,7 +62,6 @@ class Simulation:
         self.dt = scenario.physics.dt
         self.camera = make_camera(scenario.camera)
         self._controller_factory = controller_factory
-        self._physics_params: np.ndarray | None = None
         self.reset()
 
     # -- Gym-like stepping ---------------------------------------------------------------
@@ -112,7 +111,8 @@ class Simulation:
         this step (-1 for none). Commands are clamped to the e-puck's +-6.24 rad/s.
         Runs ``physics_kernel`` when numba is enabled, else ``physics``: the same numbers."""
         if numba_enabled():
-            return self._act_compiled(command)
+            from .physics_kernel import act_on
+            return act_on(self.state, command, self.scenario)
         sc, s = self.scenario, self.state
         command = np.clip(command, -epuck.MAX_WHEEL_SPEED, epuck.MAX_WHEEL_SPEED)
         h = self.dt / sc.physics.substeps
@@ -128,36 +128,6 @@ class Simulation:
         s.collected_by = np.where(hit, newly, s.collected_by).astype(np.int32)
         s.collected_step = np.where(hit, s.step, s.collected_step).astype(np.int32)
         return newly
-
-    def _act_compiled(self, command: np.ndarray) -> np.ndarray:
-        from . import physics_kernel as pk
-        s = self.state
-        if self._physics_params is None:
-            self._physics_params = self._compiled_physics_params()
-        poses, wheels = s.poses.copy(), s.wheels.copy()  # new arrays, as the numpy path
-        newly = np.empty(s.collected_by.shape, dtype=np.int64)
-        pk.act(poses, wheels, np.ascontiguousarray(command, dtype=np.float64), s.disks_xy,
-               s.collected_by, s.collected_step, s.step, self._physics_params, newly)
-        s.poses, s.wheels = poses, wheels
-        return newly
-
-    def _compiled_physics_params(self) -> np.ndarray:
-        """``physics_kernel``'s scalars, each computed as the numpy path computes it."""
-        from . import physics_kernel as pk
-        sc = self.scenario
-        ph = sc.physics
-        h = self.dt / ph.substeps
-        prm = np.zeros(pk.N_PARAMS)
-        prm[pk.K_H], prm[pk.K_SUBSTEPS] = h, ph.substeps
-        prm[pk.K_MOTOR] = ("instant", "lag", "limited").index(ph.motor)
-        prm[pk.K_LAG] = np.exp(-h / ph.motor_time_constant)
-        prm[pk.K_ACCEL] = ph.max_wheel_acceleration * h
-        prm[pk.K_RADIUS], prm[pk.K_HALF] = sc.robots.radius, sc.arena.half
-        prm[pk.K_COLLECT2] = sc.disks.collect_radius ** 2
-        prm[pk.K_MAX_WHEEL] = epuck.MAX_WHEEL_SPEED
-        prm[pk.K_WHEEL_R], prm[pk.K_WHEEL_L] = epuck.WHEEL_RADIUS, epuck.WHEEL_DISTANCE
-        prm[pk.K_TOLERANCE], prm[pk.K_ITERATIONS] = OVERLAP_TOLERANCE, PUSH_ITERATIONS
-        return prm
 
     def step(self) -> Observation:
         """One control step for the whole batch: sense -> decide -> act -> record.

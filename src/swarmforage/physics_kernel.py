@@ -11,13 +11,16 @@ list (cells of one body diameter) for large ones.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numba as nb
 import numpy as np
 
+from . import epuck
 from .accel import parallel_enabled
 from .cells_kernel import DENSE_LIMIT, maybe_grid, near, neighbours
+from .physics import OVERLAP_TOLERANCE, PUSH_ITERATIONS
 
 #: Layout of the ``prm`` array: sub-step [s], sub-steps, motor model (0 instant, 1 lag,
 #: 2 limited), lag factor, acceleration bound per sub-step, body radius, arena half side,
@@ -198,3 +201,36 @@ def _collect(poses, disks, collected_by, collected_step, step, limit, newly):
             newly[k] = best
             collected_by[k] = best
             collected_step[k] = step
+
+
+def act_on(state, command: np.ndarray, scenario) -> np.ndarray:
+    """``engine.Simulation.act`` on the kernel: advances ``state`` (a ``WorldState``) by one
+    step under ``command`` ``(B, N, 2)``; returns ``(B, D)`` the robot collecting each disk
+    this step (-1 for none). New pose and wheel arrays, as the numpy path makes."""
+    s = state
+    prm = _params(scenario.physics, scenario.robots.radius, scenario.arena.half,
+                  scenario.disks.collect_radius)
+    poses, wheels = s.poses.copy(), s.wheels.copy()
+    newly = np.empty(s.collected_by.shape, dtype=np.int64)
+    act(poses, wheels, np.ascontiguousarray(command, dtype=np.float64), s.disks_xy,
+        s.collected_by, s.collected_step, s.step, prm, newly)
+    s.poses, s.wheels = poses, wheels
+    return newly
+
+
+@functools.lru_cache(maxsize=32)
+def _params(ph, radius: float, half: float, collect_radius: float) -> np.ndarray:
+    """The kernel's scalars (``prm``), each computed as the numpy path computes it."""
+    h = ph.dt / ph.substeps
+    prm = np.zeros(N_PARAMS)
+    prm[K_H], prm[K_SUBSTEPS] = h, ph.substeps
+    prm[K_MOTOR] = ("instant", "lag", "limited").index(ph.motor)
+    prm[K_LAG] = np.exp(-h / ph.motor_time_constant)
+    prm[K_ACCEL] = ph.max_wheel_acceleration * h
+    prm[K_RADIUS], prm[K_HALF] = radius, half
+    prm[K_COLLECT2] = collect_radius ** 2
+    prm[K_MAX_WHEEL] = epuck.MAX_WHEEL_SPEED
+    prm[K_WHEEL_R], prm[K_WHEEL_L] = epuck.WHEEL_RADIUS, epuck.WHEEL_DISTANCE
+    prm[K_TOLERANCE], prm[K_ITERATIONS] = OVERLAP_TOLERANCE, PUSH_ITERATIONS
+    prm.setflags(write=False)  # shared between simulations through the cache
+    return prm
