@@ -295,10 +295,10 @@ def load_scenario(spec: str | Path) -> Scenario:
         data = tomllib.loads(path.read_text())
     except tomllib.TOMLDecodeError as err:
         raise ConfigError("toml", f"not valid TOML: {err}", source=str(path)) from None
-    return scenario_from_dict(_relative_to(data, path.parent.resolve()), str(path))
+    return scenario_from_dict(resolve_file_options(data, path.parent.resolve()), str(path))
 
 
-def _relative_to(data: dict, folder: Path) -> dict:
+def resolve_file_options(data: dict, folder: Path) -> dict:
     """``data`` with the controller's file options (``Controller.path_options``) made
     relative to the scenario file's ``folder``, so a scenario and its scripts move together."""
     from .controllers import get_controller  # late import: registry needs scenario

@@ -47,7 +47,7 @@ from typing import Any
 from ..builtin import builtin_names, builtin_path
 from ..controllers import controller_options, get_controller
 from ..errors import ConfigError
-from ..scenario import Scenario, _relative_to, load_scenario, scenario_from_dict
+from ..scenario import Scenario, resolve_file_options, load_scenario, scenario_from_dict
 from ..schema import from_mapping, option, to_mapping
 
 #: Scenario keys the sweep itself owns, and where to give them instead.
@@ -272,7 +272,7 @@ def _cell(index: int, values: dict[str, Any], base: Scenario, spec: SweepSpec,
             data[section].pop(field, None)
     for key, value in overrides.items():
         _put(data, key, value)
-    data = _relative_to(data, folder)  # the base's own paths are absolute already
+    data = resolve_file_options(data, folder)  # the base's own paths are absolute already
     data["run"] = {**data["run"], "trials": spec.trials or base.run.trials,
                    "seed": base.run.seed if spec.seed is None else spec.seed}
     try:
