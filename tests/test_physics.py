@@ -56,11 +56,11 @@ def test_contacts_leave_no_overlap_and_stay_inside(n, seed, half):
     grid = np.stack(np.meshgrid(np.arange(4), np.arange(3)), -1).reshape(-1, 2)[:n]
     prev = ((grid - 1.5) * 0.08)[None] * np.array([1.0, 1.0])
     new = prev + rng.normal(0.0, 0.05, size=prev.shape)
-    out = resolve_contacts(prev, new, R, max(half, 0.2))
+    out = resolve_contacts(prev, new, R, half)
     d = np.hypot(*(out[0, :, None] - out[0, None, :]).transpose(2, 0, 1))
     d[np.diag_indices(n)] = np.inf
     assert d.min() >= 2 * R - OVERLAP_TOLERANCE
-    assert np.all(np.abs(out) <= max(half, 0.2) - R + 1e-12)
+    assert np.all(np.abs(out) <= half - R + 1e-12)
 
 
 def test_collect_nearest_robot_once():
