@@ -59,12 +59,13 @@ def _sector_to_circles(ox: np.ndarray, oy: np.ndarray, psi: np.ndarray, half_ope
     ``ox, oy, psi``: ``(P, S)`` sensor origins and directions; ``cx, cy``: ``(P, 1)`` the
     circle each row looks at. Disk and sector are both
     convex, so the nearest point is the circle's nearest point when the circle's bearing lies
-    in the sector, and otherwise where a sector edge first enters the circle.
+    in the sector, and otherwise where a sector edge first enters the circle. The bearing
+    test is a dot product, ``d . u(psi) >= |d| cos(half_open)``, not an arctangent: the
+    same cone, and the same bits in numpy and in the compiled kernel on every CPU.
     """
     dx, dy = cx - ox, cy - oy
     rho = np.hypot(dx, dy)
-    bearing = np.arctan2(dy, dx)
-    inside = np.abs(wrap_angle(bearing - psi)) <= half_open
+    inside = dx * np.cos(psi) + dy * np.sin(psi) >= rho * np.cos(half_open)
     best = np.where(inside, np.maximum(rho - radius, 0.0), np.inf)
     for edge in (psi - half_open, psi + half_open):
         ux, uy = np.cos(edge), np.sin(edge)
@@ -141,10 +142,8 @@ def _kernel_params(spec: ProximitySpec, arena_half: float, robot_radius: float,
 
 def _read_compiled(poses: np.ndarray, angles: np.ndarray, prm: np.ndarray,
                    noise: np.ndarray) -> np.ndarray:
-    """:func:`read_proximity` by the kernels, with numpy's arctan2 for the bearings."""
+    """:func:`read_proximity` by the kernel."""
     from . import proximity_kernel as pk
-    found, offsets = pk.pairs(poses, angles, prm)
-    bearings = np.arctan2(offsets[..., 1], offsets[..., 0])
     out = np.empty((*poses.shape[:2], angles.size))
-    pk.readings(poses, angles, prm, found, offsets, bearings, noise, out)
+    pk.read(poses, angles, prm, noise, out)
     return out

@@ -40,6 +40,7 @@ import numpy as np
 from .. import epuck
 from ..accel import numba_enabled
 from ..camera.spec import COLOUR_GREEN, BlobObservation
+from ..portable_math import arctan
 from ..schema import option
 from . import register
 from .base import Action, Controller, Observation
@@ -89,9 +90,10 @@ def rebound_angle(distances: np.ndarray, weights: np.ndarray) -> np.ndarray:
 
 
 def search_angle(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Eq. 4: ``atan((x - x0) / (y - y0))`` with p0 = (0.5, 0) (appendix line 75)."""
+    """Eq. 4: ``atan((x - x0) / (y - y0))`` with p0 = (0.5, 0) (appendix line 75), by
+    ``portable_math.arctan``: the same bits on every CPU and in the compiled kernel."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        return np.arctan((x - 0.5) / (y - 0.0))
+        return arctan((x - 0.5) / (y - 0.0))
 
 
 def biggest(blobs: BlobObservation, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray,
@@ -172,22 +174,21 @@ class Marconi2019(Controller):
         from . import marconi_kernel as mk
         foraging = obs.time <= self.options.switch_time
         shape = obs.proximity.shape[:2]
-        state, search = np.empty(shape, dtype=np.int8), np.empty(shape, dtype=bool)
-        alpha, ratio, vx = np.zeros(shape), np.zeros(shape), np.empty(shape)
-        key = (foraging, obs.no_detection)
-        if key not in self._options_table:
-            self._options_table[key] = self._kernel_options(*key)
-        opt = self._options_table[key]
+        state, wheels = np.empty(shape, dtype=np.int8), np.empty((*shape, 2))
         b = obs.blobs
         mk.decide(obs.proximity, b.valid, b.size, b.orientation, b.x, b.y, b.colour,
                   _AVOIDER_WEIGHTS if foraging else -_AVOIDER_WEIGHTS,
-                  self.context.rng.keys, obs.step, _W_STREAM, _FRONT_STREAM, opt,
-                  self.epuck_flag, state, alpha, ratio, search, vx)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            searched = np.arctan(ratio)  # eq. 4 by numpy's arctan, as search_angle
-        wheels = np.empty((*shape, 2))
-        mk.wheels(alpha, searched, search, vx, opt, wheels)
+                  self.context.rng.keys, obs.step, _W_STREAM, _FRONT_STREAM,
+                  self.kernel_options(foraging, obs.no_detection), self.epuck_flag, state,
+                  wheels)
         return Action(wheels=wheels, state=state)
+
+    def kernel_options(self, foraging: bool, no_detection: float) -> np.ndarray:
+        """``marconi_kernel``'s option array (cached per phase and no-detection reading)."""
+        key = (foraging, no_detection)
+        if key not in self._options_table:
+            self._options_table[key] = self._kernel_options(*key)
+        return self._options_table[key]
 
     def _kernel_options(self, foraging: bool, no_detection: float) -> np.ndarray:
         """``marconi_kernel``'s option array (``O_*``), each value as the numpy path has it."""

@@ -1,17 +1,18 @@
-"""The paper's controller (``marconi.Marconi2019``) as numba kernels: the same decisions
-and the same wheel speeds, bit for bit, in two compiled passes around one numpy call.
+"""The paper's controller (``marconi.Marconi2019``) as a numba kernel: the same decisions
+and the same wheel speeds, bit for bit.
 
-``decide`` does everything per robot (eq. 3's sums in numpy's order, Table I's states,
-the random draws of ``rng.TrialRandom`` re-done with the same SplitMix64 arithmetic) except
-eq. 4's arctangent: numpy's ``arctan`` and libm's differ in the last bit for some
-arguments, so ``Marconi2019`` applies numpy's to the ratios ``decide`` returns, and
-``wheels`` turns the angles into wheel speeds (eq. 2).
+``decide`` does everything per robot: eq. 3's sums in numpy's order, Table I's states,
+the random draws of ``rng.TrialRandom`` re-done with the same SplitMix64 arithmetic, eq. 4
+with ``portable_math.atan`` (the numpy path's ``arctan``, bit for bit) and eq. 2 with the
+clamp. ``decide_robot`` is one robot of it, for kernels that run whole trials.
 """
 
 from __future__ import annotations
 
 import numba as nb
 import numpy as np
+
+from ..portable_math import atan
 
 _GAMMA = np.uint64(0x9E3779B97F4A7C15)
 _M1 = np.uint64(0xBF58476D1CE4E5B9)
@@ -27,6 +28,7 @@ _COLOUR_GREEN = 2
 N_OPTIONS = 12
 
 _jit = nb.njit(cache=True, error_model="numpy")
+_atan = _jit(atan)
 
 
 @_jit
@@ -64,61 +66,57 @@ def _biggest(b, i, valid, size, x, y, mask_kind, orient, colour):
 
 
 @_jit
-def decide(prox, valid, size, orient, xs, ys, colour, weights, keys, step, w_stream,
-           front_stream, opt, flag, state, alpha, ratio, search, vx):
-    """Per robot: the state (Table I), the steering angle when it is not eq. 4's
-    (``alpha``), or eq. 4's argument (``ratio``, with ``search`` set), and Vx. Updates the
-    e-puck memory ``flag`` in place."""
-    batch, robots = prox.shape[0], prox.shape[1]
-    foraging = opt[O_FORAGING] > 0
-    for b in range(batch):
-        for i in range(robots):
-            num, den, obstacle = 0.0, 0.0, False
-            for s in range(6):
-                d = prox[b, i, s]
-                num = d * weights[s] if s == 0 else num + d * weights[s]
-                den = d if s == 0 else den + d
-                obstacle = obstacle or d != opt[O_NO_DETECTION]
-            alpha_r = num / den
-            front = False
-            for s in range(1, 5):
-                front = front or prox[b, i, s] < opt[O_STOP]
-            vx[b, i] = 0.0 if front else opt[O_SPEED]
-            random_alpha = opt[O_RANDOM] * _choice3(keys[b], w_stream, step, i)
-            seen, ex, ey = _biggest(b, i, valid, size, xs, ys, 0, orient, colour)
-            flag[b, i] = flag[b, i] or seen
-            search[b, i] = False
-            if foraging:
-                if front and alpha_r == 0:
-                    alpha_r = np.pi * _choice3(keys[b], front_stream, step, i)
-                green, gx, gy = _biggest(b, i, valid, size, xs, ys, 1, orient, colour)
-                if obstacle:
-                    state[b, i], alpha[b, i] = 2, alpha_r
-                elif green:
-                    state[b, i], search[b, i], ratio[b, i] = 1, True, (gx - 0.5) / (gy - 0.0)
-                else:
-                    state[b, i], alpha[b, i] = 4, random_alpha
-            else:
-                lost = random_alpha if opt[O_MEMORY_PAPER] > 0 or flag[b, i] else 0.0
-                if obstacle and opt[O_AGG_REBOUND] > 0:
-                    state[b, i], alpha[b, i] = 2, alpha_r
-                elif seen:
-                    state[b, i], search[b, i], ratio[b, i] = 3, True, (ex - 0.5) / (ey - 0.0)
-                else:
-                    state[b, i], alpha[b, i] = 4, lost
+def decide_robot(b, i, prox, valid, size, orient, xs, ys, colour, weights, key, step,
+                 w_stream, front_stream, opt, flag, state, wheels):
+    """Table I for robot (b, i): its state into ``state[b, i]``, its wheel commands (eq. 2
+    with the clamp, ``epuck.wheel_speeds``) into ``wheels[b, i]``; updates the e-puck
+    memory ``flag[b, i]``. ``key``: the trial's random key."""
+    num, den, obstacle = 0.0, 0.0, False
+    for s in range(6):
+        d = prox[b, i, s]
+        num = d * weights[s] if s == 0 else num + d * weights[s]
+        den = d if s == 0 else den + d
+        obstacle = obstacle or d != opt[O_NO_DETECTION]
+    alpha_r = num / den
+    front = False
+    for s in range(1, 5):
+        front = front or prox[b, i, s] < opt[O_STOP]
+    vx = 0.0 if front else opt[O_SPEED]
+    random_alpha = opt[O_RANDOM] * _choice3(key, w_stream, step, i)
+    seen, ex, ey = _biggest(b, i, valid, size, xs, ys, 0, orient, colour)
+    flag[b, i] = flag[b, i] or seen
+    if opt[O_FORAGING] > 0:
+        if front and alpha_r == 0:
+            alpha_r = np.pi * _choice3(key, front_stream, step, i)
+        green, gx, gy = _biggest(b, i, valid, size, xs, ys, 1, orient, colour)
+        if obstacle:
+            state[b, i], alpha = 2, alpha_r
+        elif green:
+            state[b, i], alpha = 1, _atan((gx - 0.5) / (gy - 0.0))
+        else:
+            state[b, i], alpha = 4, random_alpha
+    else:
+        lost = random_alpha if opt[O_MEMORY_PAPER] > 0 or flag[b, i] else 0.0
+        if obstacle and opt[O_AGG_REBOUND] > 0:
+            state[b, i], alpha = 2, alpha_r
+        elif seen:
+            state[b, i], alpha = 3, _atan((ex - 0.5) / (ey - 0.0))
+        else:
+            state[b, i], alpha = 4, lost
+    omega = alpha / opt[O_PERIOD]
+    plus = (2.0 * vx + omega * opt[O_WHEEL_L]) / (2.0 * opt[O_WHEEL_R])
+    minus = (2.0 * vx - omega * opt[O_WHEEL_L]) / (2.0 * opt[O_WHEEL_R])
+    left, right = (plus, minus) if opt[O_LEFT_PLUS] > 0 else (minus, plus)
+    limit = opt[O_LIMIT]
+    wheels[b, i, 0] = min(max(left, -limit), limit)
+    wheels[b, i, 1] = min(max(right, -limit), limit)
 
 
 @_jit
-def wheels(alpha, searched, search, vx, opt, out):
-    """Eq. 2 with the clamp (``epuck.wheel_speeds``) from the final angles: ``searched``
-    where ``search`` is set, else ``alpha``."""
-    left_plus = opt[O_LEFT_PLUS] > 0
-    limit, wheel_l, wheel_r = opt[O_LIMIT], opt[O_WHEEL_L], opt[O_WHEEL_R]
-    for b in range(alpha.shape[0]):
-        for i in range(alpha.shape[1]):
-            omega = (searched[b, i] if search[b, i] else alpha[b, i]) / opt[O_PERIOD]
-            plus = (2.0 * vx[b, i] + omega * wheel_l) / (2.0 * wheel_r)
-            minus = (2.0 * vx[b, i] - omega * wheel_l) / (2.0 * wheel_r)
-            left, right = (plus, minus) if left_plus else (minus, plus)
-            out[b, i, 0] = min(max(left, -limit), limit)
-            out[b, i, 1] = min(max(right, -limit), limit)
+def decide(prox, valid, size, orient, xs, ys, colour, weights, keys, step, w_stream,
+           front_stream, opt, flag, state, wheels):
+    """:func:`decide_robot` for every robot of every trial."""
+    for b in range(prox.shape[0]):
+        for i in range(prox.shape[1]):
+            decide_robot(b, i, prox, valid, size, orient, xs, ys, colour, weights, keys[b],
+                         step, w_stream, front_stream, opt, flag, state, wheels)
