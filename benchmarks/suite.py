@@ -76,31 +76,30 @@ def measure(case: Case, repeat: int) -> Row:
 
 def simulation_case(group: str, scenario: Scenario, batch: int, duration: float,
                     note: str = "") -> Case:
-    """``batch`` trials of round 1 of ``scenario`` stepped for ``duration`` simulated s."""
+    """``batch`` trials of round 1 of ``scenario`` run for ``duration`` simulated s, as the
+    product runs them (``Simulation.run``: the compiled run kernel where it applies)."""
     steps = round(duration / scenario.physics.dt)
 
     def prepare() -> Callable[[], object]:
         sim = Simulation(scenario, 1, list(range(batch)))
-
-        def work() -> None:
-            for _ in range(steps):
-                sim.step()
-        return work
+        return lambda: sim.run(duration)
 
     return Case(group, scenario.name, scenario.robots.count, batch, duration,
                 batch * scenario.robots.count * steps, prepare, note)
 
 
 def cases(quick: bool) -> list[Case]:
-    """Every case of the suite (``quick``: shorter runs and fewer sizes)."""
-    short = 0.5 if quick else 1.0
+    """Every case of the suite (``quick``: shorter runs and fewer sizes). Durations give
+    each timed run at least tens of milliseconds."""
+    scale = 0.5 if quick else 1.0
     paper = scenes.paper()
-    out = [simulation_case("batch", paper, 1, 5 * short),
-           simulation_case("batch", paper, 40, 5 * short),
-           simulation_case("batch", paper, 1000, short)]
-    robots = (5, 100, 1000) if quick else (5, 100, 1000, 10000)
-    out += [simulation_case("robots", scenes.scaled(n), 1, short * (4 if n < 1000 else 2))
-            for n in robots]
+    out = [simulation_case("batch", paper, batch, duration * scale)
+           for batch, duration in ((1, 60.0), (40, 10.0), (1000, 1.0))]
+    robots = ((5, 60.0), (100, 10.0), (1000, 2.0))
+    if not quick:
+        robots += ((10000, 0.5),)
+    out += [simulation_case("robots", scenes.scaled(n), 1, duration * scale)
+            for n, duration in robots]
     disks = (40, 400) if quick else (40, 400, 4000)
-    out += [simulation_case("disks", scenes.scaled(5, d), 1, 2 * short) for d in disks]
+    out += [simulation_case("disks", scenes.scaled(5, d), 1, 20.0 * scale) for d in disks]
     return out

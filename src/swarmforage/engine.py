@@ -158,10 +158,17 @@ class Simulation:
     def run(self, duration: float | None = None,
             progress: Callable[[int], None] | None = None) -> BatchResult:
         """Step until ``duration`` [s] (default: the scenario's) and return the results.
-        ``progress`` is called with the number of steps just done (for progress bars)."""
+        ``progress`` is called with the number of steps just done (for progress bars).
+        With numba, the paper's controller runs many steps per compiled call
+        (``run_kernel``): the numbers :meth:`step` would give, faster."""
         duration = self.scenario.run.duration if duration is None else duration
-        steps = int(round(duration / self.dt))
-        for _ in range(steps - self.state.step):
+        steps = int(round(duration / self.dt)) - self.state.step
+        if steps > 0 and numba_enabled():
+            from . import run_kernel
+            if run_kernel.supports(self):
+                run_kernel.advance(self, steps, progress)
+                steps = 0
+        for _ in range(steps):
             self.step()
             if progress is not None:
                 progress(1)

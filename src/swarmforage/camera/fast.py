@@ -183,14 +183,25 @@ class FastCamera:
         colour, valid = np.zeros(shape, dtype=np.int8), np.zeros(shape, dtype=bool)
         source = np.full(shape, np.iinfo(np.int32).min, dtype=np.int32)  # as .empty
         count = np.zeros(shape[:2], dtype=np.int32)
-        if self._kernel_tables is None:
-            self._kernel_tables = (self._part_table(), fast_kernel.angle_table(COARSE_STEP))
         fast_kernel.observe(poses, np.ascontiguousarray(scene.disks_xy, dtype=np.float64),
                             np.ascontiguousarray(scene.collected, dtype=np.bool_),
-                            self._params(scene), *self._kernel_tables,
+                            *self.kernel_inputs(scene.disk_radius, scene.disk_height,
+                                                scene.robot_radius),
                             (floats, colour, source, valid, count),
                             numba.get_num_threads() if parallel_enabled() else 1)
         return BlobObservation(valid, *floats, colour=colour, source=source, count=count)
+
+    def kernel_inputs(self, disk_radius: float, disk_height: float, robot_radius: float
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """What ``fast_kernel`` needs besides the scene's arrays: its scalars (``P_*``) for
+        these dimensions, the part table and the rectangle-search angle table (cached)."""
+        from . import fast_kernel
+        if self._kernel_tables is None:
+            self._kernel_tables = (self._part_table(), fast_kernel.angle_table(COARSE_STEP))
+        key = (float(disk_radius), float(disk_height), float(robot_radius))
+        if key not in self._kernel_params:
+            self._kernel_params[key] = self._compute_params(*key)
+        return (self._kernel_params[key], *self._kernel_tables)
 
     def _part_table(self) -> np.ndarray:
         """The robot parts as the kernel's ``(P, 8)`` table (``fast_kernel.N_PART_COLS``)."""
@@ -198,13 +209,6 @@ class FastCamera:
         return np.column_stack([p.azimuth, p.centre_t, p.centre_z, np.cos(p.angle),
                                 np.sin(p.angle), p.half_length, p.half_width,
                                 self.part_colours.astype(np.float64)]).reshape(-1, 8)
-
-    def _params(self, scene: CameraScene) -> np.ndarray:
-        """The kernel's scalars (``fast_kernel.P_*``) for this scene's dimensions, cached."""
-        key = (float(scene.disk_radius), float(scene.disk_height), float(scene.robot_radius))
-        if key not in self._kernel_params:
-            self._kernel_params[key] = self._compute_params(*key)
-        return self._kernel_params[key]
 
     def _compute_params(self, disk_radius: float, disk_height: float,
                         robot_radius: float) -> np.ndarray:

@@ -1,0 +1,171 @@
+"""Many steps of the paper's controller in one compiled call: sense, decide and act of every
+trial, with no return to Python between steps.
+
+``engine.Simulation.run`` uses it when numba is enabled and the batch runs the paper's
+controller (``marconi2019``) with the fast camera and no stage timer: the per-step kernels
+(``proximity_kernel``, ``camera.fast_kernel``, ``controllers.marconi_kernel``,
+``physics_kernel``) are called trial by trial, step by step, in the engine's order, so
+every number is the one the step-by-step path computes (``tests/test_run_kernel.py``
+compares whole runs bit for bit). What it saves is the engine's per-step Python (about
+40 us a step) and, because trials are independent, it runs them on numba's threads with
+one parallel region per call instead of one per stage and step.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from .accel import parallel_enabled
+from .camera import fast_kernel as fk
+from .controllers.marconi_kernel import decide_robot
+from .physics_kernel import _act_trial
+from .proximity_kernel import read_trial
+
+_jit = nb.njit(cache=True, error_model="numpy")
+_INT32_MIN = np.iinfo(np.int32).min
+
+
+@_jit
+def _clear_views(b, floats, colour, source, valid, count):
+    """Trial ``b``'s blob slots as ``BlobObservation.empty`` leaves them."""
+    floats[:, b] = 0.0
+    colour[b] = 0
+    source[b] = _INT32_MIN
+    valid[b] = False
+    count[b] = 0
+
+
+@_jit
+def _observe_trial(b, poses, disks, collected, c_prm, parts, angles, blobs, bufs):
+    """Every view of trial ``b`` into ``blobs`` (the camera kernel on the trial alone);
+    returns the buffers, grown when a view needed more room."""
+    floats, colour, source, valid, count = blobs
+    _clear_views(b, floats, colour, source, valid, count)
+    p, d, c = poses[b:b + 1], disks[b:b + 1], collected[b:b + 1]
+    out = (floats[:, b:b + 1], colour[b:b + 1], source[b:b + 1], valid[b:b + 1],
+           count[b:b + 1])
+    grids, normals, rows = fk._prepare(p, d, c_prm, parts)
+    v = 0
+    while v < poses.shape[1]:
+        if fk._view(v, p, d, c, c_prm, parts, normals, rows, angles, grids, bufs, out):
+            v += 1
+        else:
+            segments, runs = 2 * bufs[0].shape[0], 2 * bufs[2].shape[0]
+            bufs = fk._buffers_jit(segments, runs, disks.shape[1], poses.shape[1],
+                                   int(c_prm[fk.P_RES]))
+    return bufs
+
+
+@_jit
+def _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs, counts):
+    """Steps ``first .. first + steps - 1`` of trial ``b``: sense, decide, act, count. Every
+    array is the whole batch's; the trial reads and writes its own rows only."""
+    poses, wheels, disks, collected_by, collected_step, state = world
+    angles, q_prm, c_prm, parts, tables = sensing
+    keys, flag, dt, switch_time, phases, weights, w_stream, front_stream, k_prm = control
+    prox, command, newly, collected = scratch
+    floats, colour, valid = blobs[0], blobs[1], blobs[3]
+    robots, n_disks = poses.shape[1], disks.shape[1]
+    near = np.empty(max(robots, 1), np.int64)
+    bufs = fk._buffers_jit(256, 512, n_disks, robots, int(c_prm[fk.P_RES]))
+    for k in range(steps):
+        step = first + k
+        read_trial(b, poses, angles, q_prm, q_noise[k], prox, near)
+        for d in range(n_disks):
+            collected[b, d] = collected_by[b, d] >= 0
+        bufs = _observe_trial(b, poses, disks, collected, c_prm, parts, tables, blobs, bufs)
+        phase = 0 if step * dt <= switch_time else 1  # Behaviour state (lines 127-129)
+        for i in range(robots):
+            decide_robot(b, i, prox, valid, floats[0], floats[1], floats[2], floats[3],
+                         colour, weights[phase], keys[b], step, w_stream, front_stream,
+                         phases[phase], flag, state, command)
+        _act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step,
+                   k_prm, newly)
+        total = 0
+        for d in range(n_disks):
+            total += collected_by[b, d] >= 0
+        counts[b, k] = total
+
+
+@_jit
+def run_serial(first, steps, world, sensing, control, q_noise, scratch, blobs, counts):
+    """:func:`_run_trial` for every trial, one after the other."""
+    for b in range(world[0].shape[0]):
+        _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs, counts)
+
+
+@nb.njit(cache=True, error_model="numpy", parallel=True)
+def run_parallel(first, steps, world, sensing, control, q_noise, scratch, blobs, counts):
+    """:func:`_run_trial` for every trial, trials spread over numba's threads."""
+    for b in nb.prange(world[0].shape[0]):
+        _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs, counts)
+
+
+# -- the Python side: when the kernel can run a simulation, and handing it the arrays ------
+
+#: Steps per kernel call: progress is reported between calls; each call is one parallel
+#: region (10 s of simulated time at dt = 50 ms).
+CHUNK_STEPS = 200
+
+
+def supports(sim) -> bool:
+    """Whether :func:`advance` can run ``sim``: the paper's controller itself (not a
+    subclass), the fast camera, nothing recorded or timed, and not a single large trial
+    (whose views the step-by-step path spreads over threads within each step)."""
+    from .camera.fast import FastCamera
+    from .controllers.marconi import Marconi2019
+    batch, robots = sim.state.poses.shape[:2]
+    threads = nb.get_num_threads() if parallel_enabled() else 1
+    one_large_trial = batch < threads and batch * robots >= fk.PARALLEL_VIEWS
+    return (type(sim.controller) is Marconi2019 and isinstance(sim.camera, FastCamera)
+            and sim.recorder is None and sim.timer is None and not one_large_trial)
+
+
+def advance(sim, steps: int, progress=None) -> None:
+    """Advance ``sim`` (a ``Simulation`` that :func:`supports` accepts) by ``steps`` steps,
+    exactly as that many ``sim.step()`` calls would."""
+    from . import physics_kernel
+    from .controllers import marconi
+    from .proximity import NOISE_STREAM, _kernel_params
+    sc, s, ctrl = sim.scenario, sim.state, sim.controller
+    batch, robots = s.poses.shape[:2]
+    noisy = sc.proximity.noise_std > 0
+    no_detection = sc.proximity.no_detection
+    sensing = (*_kernel_params(sc.proximity, sc.arena.half, sc.robots.radius, noisy),
+               *sim.camera.kernel_inputs(sc.disks.radius, sc.disks.height, sc.robots.radius))
+    weights = marconi._AVOIDER_WEIGHTS
+    control = (ctrl.context.rng.keys, ctrl.epuck_flag, sim.dt, ctrl.options.switch_time,
+               np.stack([ctrl.kernel_options(True, no_detection),
+                         ctrl.kernel_options(False, no_detection)]),
+               np.stack([weights, -weights]), marconi._W_STREAM, marconi._FRONT_STREAM,
+               physics_kernel._params(sc.physics, sc.robots.radius, sc.arena.half,
+                                      sc.disks.collect_radius))
+    for name in ("poses", "wheels", "disks_xy"):
+        setattr(s, name, np.ascontiguousarray(getattr(s, name), dtype=np.float64))
+    s.controller_state = np.ascontiguousarray(s.controller_state, dtype=np.int8)
+    world = (s.poses, s.wheels, s.disks_xy, s.collected_by, s.collected_step,
+             s.controller_state)
+    n_disks = s.disks_xy.shape[1]
+    scratch = (np.empty((batch, robots, 8)), np.empty((batch, robots, 2)),
+               np.empty((batch, n_disks), np.int64), np.empty((batch, n_disks), np.bool_))
+    slots = (batch, robots, sc.camera.max_blobs)
+    blobs = (np.zeros((6, *slots)), np.zeros(slots, np.int8), np.zeros(slots, np.int32),
+             np.zeros(slots, np.bool_), np.zeros(slots[:2], np.int32))
+    parallel = batch > 1 and parallel_enabled() and nb.get_num_threads() > 1
+    run = run_parallel if parallel else run_serial
+    done = 0
+    while done < steps:
+        chunk = min(CHUNK_STEPS, steps - done)
+        first = s.step
+        noise = (np.stack([sc.proximity.noise_std * sim.rng.normal(NOISE_STREAM, step,
+                                                                    (robots, 8))
+                           for step in range(first, first + chunk)]) if noisy
+                 else np.zeros((chunk, 0, 0, 0)))
+        counts = np.empty((batch, chunk), np.int16)
+        run(first, chunk, world, sensing, control, noise, scratch, blobs, counts)
+        s.step += chunk
+        sim._counts.extend(counts.T)
+        done += chunk
+        if progress is not None:
+            progress(chunk)

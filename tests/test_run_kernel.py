@@ -1,0 +1,96 @@
+"""The run kernel (many steps per compiled call) gives exactly what step-by-step runs give.
+
+``Simulation.run`` hands the paper's controller to ``run_kernel``; these tests run the
+same trials through ``Simulation.step`` (the per-step kernels) and compare every array of
+the results bit for bit, across the options the kernel reads.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from swarmforage import Simulation, accel, load_scenario
+from swarmforage.checks import same_results
+from swarmforage.recording import RecordSpec
+from swarmforage.scenario import PhysicsSpec, ProximitySpec, scenario_from_dict
+from swarmforage.timing import StageTimer
+
+pytest.importorskip("numba")
+from swarmforage import run_kernel  # noqa: E402  (needs numba)
+
+
+@pytest.fixture(autouse=True)
+def _numba_on():
+    previous = accel.use_numba(True)
+    yield
+    accel.use_numba(previous)
+
+
+def stepwise_and_compiled(scenario, rounds, seeds, duration, monkeypatch):
+    """The same trials run by ``Simulation.step`` and by the run kernel."""
+    with monkeypatch.context() as patch:
+        patch.setattr(run_kernel, "supports", lambda sim: False)
+        stepwise = Simulation(scenario, rounds, seeds).run(duration)
+    sim = Simulation(scenario, rounds, seeds)
+    assert run_kernel.supports(sim)
+    steps = []
+    compiled = sim.run(duration, progress=steps.append)
+    assert sum(steps) == round(duration / scenario.physics.dt)
+    return stepwise, compiled, sim
+
+
+def test_paper_scene_across_the_switch_to_aggregation(monkeypatch):
+    scenario = load_scenario("paper-5robots")
+    ref, got, sim = stepwise_and_compiled(scenario, [1, 3, 4], [11, 12, 13], 64.0,
+                                          monkeypatch)
+    assert same_results(ref, got) == []
+    assert set(np.unique(got.final_state)) <= {2, 3, 4}  # aggregating by then
+    assert got.counts[:, -1].min() > 5
+
+
+def test_noise_motor_lag_and_controller_variants(monkeypatch):
+    base = load_scenario("paper-5robots")
+    options = {"random_turn": "code", "aggregation_rebound": "code", "epuck_memory": "code",
+               "wheel_equations": "paper", "switch_time": 3.0}
+    scenario = base.replace(
+        physics=PhysicsSpec(motor="lag", substeps=2),
+        proximity=ProximitySpec(noise_std=0.003),
+        controller=type(base.controller)("marconi2019", options))
+    ref, got, _ = stepwise_and_compiled(scenario, 2, [5, 6], 6.0, monkeypatch)
+    assert same_results(ref, got) == []
+
+
+def test_crowd_uses_cell_lists_and_camera_grids(monkeypatch):
+    """150 robots and 300 disks: cell lists in proximity and contacts, grids in the camera."""
+    scenario = scenario_from_dict({
+        "name": "crowd", "arena": {"side": 3.0},
+        "disks": {"count": 300, "seed": 2, "radius": 0.03},
+        "robots": {"count": 150, "seed": 3, "random_rounds": 1}})
+    ref, got, _ = stepwise_and_compiled(scenario, 1, [1, 2], 2.0, monkeypatch)
+    assert same_results(ref, got) == []
+    assert got.counts[:, -1].min() > 0
+
+
+def test_threads_do_not_change_a_trial(monkeypatch):
+    scenario = load_scenario("paper-5robots")
+    seeds = list(range(6))
+    accel.use_parallel(False)
+    try:
+        serial = Simulation(scenario, 1, seeds).run(8.0)
+    finally:
+        accel.use_parallel(True)
+    alone = Simulation(scenario, 1, seeds[4:5]).run(8.0)
+    together = Simulation(scenario, 1, seeds).run(8.0)
+    assert same_results(serial, together) == []
+    assert np.array_equal(alone.final_poses[0], together.final_poses[4])
+
+
+def test_what_the_kernel_does_not_run_takes_the_step_path():
+    scenario = load_scenario("paper-5robots")
+    assert not run_kernel.supports(Simulation(scenario, 1, [1], record=RecordSpec()))
+    timed = Simulation(scenario, 1, [1])
+    timed.timer = StageTimer()
+    assert not run_kernel.supports(timed)
+    other = scenario.replace(controller=type(scenario.controller)("braitenberg", {}))
+    assert not run_kernel.supports(Simulation(other, 1, [1]))
