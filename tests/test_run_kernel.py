@@ -86,9 +86,31 @@ def test_threads_do_not_change_a_trial(monkeypatch):
     assert np.array_equal(alone.final_poses[0], together.final_poses[4])
 
 
+def test_recordings_are_the_step_paths(monkeypatch):
+    """Recorded trials and steps (every 3rd, chunks not multiples of 3), field by field."""
+    scenario = load_scenario("paper-5robots")
+    spec = RecordSpec(trials=(0, 2), every=3)
+    monkeypatch.setattr(run_kernel, "CHUNK_STEPS", 50)
+    with monkeypatch.context() as patch:
+        patch.setattr(run_kernel, "supports", lambda sim: False)
+        ref = Simulation(scenario, 1, [1, 2, 3], record=spec).run(12.0)
+    sim = Simulation(scenario, 1, [1, 2, 3], record=spec)
+    assert run_kernel.supports(sim)
+    got = sim.run(12.0)
+    assert same_results(ref, got) == []
+    a, b = ref.recording, got.recording
+    assert np.array_equal(a.times, b.times) and a.times.size == 80
+    for name in ("poses", "wheels", "state", "proximity", "seeds", "collected_step"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    assert a.blobs.keys() == b.blobs.keys()
+    for name in a.blobs:
+        assert a.blobs[name].dtype == b.blobs[name].dtype, name
+        assert np.array_equal(a.blobs[name], b.blobs[name]), name
+    assert a.meta == b.meta and b.blobs["valid"].any()
+
+
 def test_what_the_kernel_does_not_run_takes_the_step_path():
     scenario = load_scenario("paper-5robots")
-    assert not run_kernel.supports(Simulation(scenario, 1, [1], record=RecordSpec()))
     timed = Simulation(scenario, 1, [1])
     timed.timer = StageTimer()
     assert not run_kernel.supports(timed)

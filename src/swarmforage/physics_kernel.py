@@ -113,8 +113,8 @@ def _integrate(x, y, theta, left, right, h, wheel_r, wheel_l):
 
 
 @_jit
-def _act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step, prm,
-               newly):
+def act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step, prm,
+              newly):
     """The act stage of trial ``b`` (see :func:`act`)."""
     n = poses.shape[1]
     limit = prm[K_MAX_WHEEL]
@@ -152,16 +152,16 @@ def _act_trial(b, poses, wheels, command, disks, collected_by, collected_step, s
 def _act_serial(poses, wheels, command, disks, collected_by, collected_step, step, prm,
                 newly):
     for b in range(poses.shape[0]):
-        _act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step,
-                   prm, newly)
+        act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step,
+                  prm, newly)
 
 
 @nb.njit(cache=True, error_model="numpy", parallel=True)
 def _act_parallel(poses, wheels, command, disks, collected_by, collected_step, step, prm,
                   newly):
     for b in nb.prange(poses.shape[0]):
-        _act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step,
-                   prm, newly)
+        act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step,
+                  prm, newly)
 
 
 def act(poses, wheels, command, disks, collected_by, collected_step, step, prm, newly):
@@ -208,8 +208,8 @@ def act_on(state, command: np.ndarray, scenario) -> np.ndarray:
     step under ``command`` ``(B, N, 2)``; returns ``(B, D)`` the robot collecting each disk
     this step (-1 for none). New pose and wheel arrays, as the numpy path makes."""
     s = state
-    prm = _params(scenario.physics, scenario.robots.radius, scenario.arena.half,
-                  scenario.disks.collect_radius)
+    prm = params(scenario.physics, scenario.robots.radius, scenario.arena.half,
+                 scenario.disks.collect_radius)
     poses, wheels = s.poses.copy(), s.wheels.copy()
     newly = np.empty(s.collected_by.shape, dtype=np.int64)
     act(poses, wheels, np.ascontiguousarray(command, dtype=np.float64), s.disks_xy,
@@ -219,7 +219,7 @@ def act_on(state, command: np.ndarray, scenario) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=32)
-def _params(ph, radius: float, half: float, collect_radius: float) -> np.ndarray:
+def params(ph, radius: float, half: float, collect_radius: float) -> np.ndarray:
     """The kernel's scalars (``prm``), each computed as the numpy path computes it."""
     h = ph.dt / ph.substeps
     prm = np.zeros(N_PARAMS)

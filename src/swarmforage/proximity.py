@@ -94,7 +94,7 @@ def read_proximity(poses: np.ndarray, spec: ProximitySpec, arena_half: float,
         noise = (spec.noise_std * rng.normal(NOISE_STREAM, step, (robots, 8)) if noisy
                  else _NO_NOISE)
         return _read_compiled(np.ascontiguousarray(poses, dtype=np.float64),
-                              *_kernel_params(spec, arena_half, robot_radius, noisy), noise)
+                              *kernel_params(spec, arena_half, robot_radius, noisy), noise)
     angles = sensor_angles(spec)
     half_open = np.deg2rad(spec.opening_deg) / 2.0
     wall_reach = spec.ring_radius + spec.range
@@ -129,7 +129,7 @@ _NO_NOISE = np.zeros((0, 0, 0))
 
 
 @functools.lru_cache(maxsize=64)
-def _kernel_params(spec: ProximitySpec, arena_half: float, robot_radius: float,
+def kernel_params(spec: ProximitySpec, arena_half: float, robot_radius: float,
                    noisy: bool) -> tuple[np.ndarray, np.ndarray]:
     """``proximity_kernel``'s sensor angles and scalars (``Q_*``), as the numpy path
     computes them; cached, as they change only with the scene."""

@@ -160,12 +160,14 @@ class Recording:
 
 
 class Recorder:
-    """Collects per-step arrays of the chosen trials while a batch runs."""
+    """Collects per-step arrays of the chosen trials while a batch runs: one step at a time
+    (:meth:`add`, the step-by-step engine) or in blocks of steps (:meth:`add_block`, the
+    run kernel)."""
 
     def __init__(self, spec: RecordSpec, batch: int) -> None:
         self.every = spec.every
         self.index = np.arange(batch) if spec.trials is None else np.asarray(spec.trials)
-        self._frames: dict[str, list[np.ndarray]] = {}
+        self._blocks: dict[str, list[np.ndarray]] = {}
         self._times: list[float] = []
 
     def add(self, time: float, step: int, poses: np.ndarray, wheels: np.ndarray,
@@ -173,20 +175,24 @@ class Recorder:
         if step % self.every:
             return
         i = self.index
-        self._times.append(time)
         frame = {"poses": poses[i], "wheels": wheels[i].astype(np.float32),
                  "state": state[i], "proximity": proximity[i].astype(np.float32)}
         for name in BLOB_FIELDS:
             value = getattr(blobs, name)[i]
             frame[f"blob_{name}"] = value if value.dtype != np.float64 else value.astype(
                 np.float32)
-        for name, value in frame.items():
-            self._frames.setdefault(name, []).append(value)
+        self.add_block([time], {name: value[:, None] for name, value in frame.items()})
+
+    def add_block(self, times: Sequence[float], frames: dict[str, np.ndarray]) -> None:
+        """Recorded steps at ``times``: every field of :meth:`add` as ``(R, T, ...)``."""
+        self._times.extend(times)
+        for name, value in frames.items():
+            self._blocks.setdefault(name, []).append(value)
 
     def finish(self, seeds: np.ndarray, disks_xy: np.ndarray, collected_step: np.ndarray,
                meta: dict) -> Recording:
-        """The recording, arrays stacked as ``(R, T, ...)``."""
-        stack = {k: np.stack(v, axis=1) for k, v in self._frames.items()}
+        """The recording, arrays joined as ``(R, T, ...)``."""
+        stack = {k: np.concatenate(v, axis=1) for k, v in self._blocks.items()}
         i = self.index
         return Recording(seeds=np.asarray(seeds)[i], times=np.asarray(self._times),
                          poses=stack["poses"], wheels=stack["wheels"], state=stack["state"],

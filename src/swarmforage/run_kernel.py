@@ -19,7 +19,7 @@ import numpy as np
 from .accel import parallel_enabled
 from .camera import fast_kernel as fk
 from .controllers.marconi_kernel import decide_robot
-from .physics_kernel import _act_trial
+from .physics_kernel import act_trial
 from .proximity_kernel import read_trial
 
 _jit = nb.njit(cache=True, error_model="numpy")
@@ -58,12 +58,39 @@ def _observe_trial(b, poses, disks, collected, c_prm, parts, angles, blobs, bufs
 
 
 @_jit
-def _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs, counts):
-    """Steps ``first .. first + steps - 1`` of trial ``b``: sense, decide, act, count. Every
-    array is the whole batch's; the trial reads and writes its own rows only."""
+def _record(b, step, record, poses, wheels, state, prox, blobs):
+    """Trial ``b``'s step into the record arrays if it is recorded (``recording.Recorder``:
+    the state before the step, with the sensing and the decision made from it)."""
+    slot_of, every, first_recorded = record[0], record[1], record[2]
+    r = slot_of[b]
+    if r < 0 or step % every != 0:
+        return
+    t = (step - first_recorded) // every
+    r_poses, r_wheels, r_state, r_prox, r_valid, r_floats, r_colour, r_source = record[3:]
+    floats, colour, source, valid = blobs[0], blobs[1], blobs[2], blobs[3]
+    for i in range(poses.shape[1]):
+        for c in range(3):
+            r_poses[r, t, i, c] = poses[b, i, c]
+        r_wheels[r, t, i, 0], r_wheels[r, t, i, 1] = wheels[b, i, 0], wheels[b, i, 1]
+        r_state[r, t, i] = state[b, i]
+        for c in range(prox.shape[2]):
+            r_prox[r, t, i, c] = prox[b, i, c]
+        for k in range(valid.shape[2]):
+            r_valid[r, t, i, k] = valid[b, i, k]
+            for f in range(6):
+                r_floats[f, r, t, i, k] = floats[f, b, i, k]
+            r_colour[r, t, i, k] = colour[b, i, k]
+            r_source[r, t, i, k] = source[b, i, k]
+
+
+@_jit
+def _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs, counts,
+               record):
+    """Steps ``first .. first + steps - 1`` of trial ``b``: sense, decide, record, act,
+    count. Every array is the whole batch's; the trial reads and writes its own rows."""
     poses, wheels, disks, collected_by, collected_step, state = world
     angles, q_prm, c_prm, parts, tables = sensing
-    keys, flag, dt, switch_time, phases, weights, w_stream, front_stream, k_prm = control
+    dt, keys, flag, switch_time, phases, weights, w_stream, front_stream, k_prm = control
     prox, command, newly, collected = scratch
     floats, colour, valid = blobs[0], blobs[1], blobs[3]
     robots, n_disks = poses.shape[1], disks.shape[1]
@@ -80,8 +107,9 @@ def _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs
             decide_robot(b, i, prox, valid, floats[0], floats[1], floats[2], floats[3],
                          colour, weights[phase], keys[b], step, w_stream, front_stream,
                          phases[phase], flag, state, command)
-        _act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step,
-                   k_prm, newly)
+        _record(b, step, record, poses, wheels, state, prox, blobs)
+        act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step,
+                  k_prm, newly)
         total = 0
         for d in range(n_disks):
             total += collected_by[b, d] >= 0
@@ -89,17 +117,21 @@ def _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs
 
 
 @_jit
-def run_serial(first, steps, world, sensing, control, q_noise, scratch, blobs, counts):
+def run_serial(first, steps, world, sensing, control, q_noise, scratch, blobs, counts,
+               record):
     """:func:`_run_trial` for every trial, one after the other."""
     for b in range(world[0].shape[0]):
-        _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs, counts)
+        _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs, counts,
+                   record)
 
 
 @nb.njit(cache=True, error_model="numpy", parallel=True)
-def run_parallel(first, steps, world, sensing, control, q_noise, scratch, blobs, counts):
+def run_parallel(first, steps, world, sensing, control, q_noise, scratch, blobs, counts,
+                 record):
     """:func:`_run_trial` for every trial, trials spread over numba's threads."""
     for b in nb.prange(world[0].shape[0]):
-        _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs, counts)
+        _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs, counts,
+                   record)
 
 
 # -- the Python side: when the kernel can run a simulation, and handing it the arrays ------
@@ -111,36 +143,31 @@ CHUNK_STEPS = 200
 
 def supports(sim) -> bool:
     """Whether :func:`advance` can run ``sim``: the paper's controller itself (not a
-    subclass), the fast camera, nothing recorded or timed, and not a single large trial
-    (whose views the step-by-step path spreads over threads within each step)."""
+    subclass), the fast camera, no stage timer, and not a single large trial (whose views
+    the step-by-step path spreads over threads within each step)."""
     from .camera.fast import FastCamera
     from .controllers.marconi import Marconi2019
     batch, robots = sim.state.poses.shape[:2]
     threads = nb.get_num_threads() if parallel_enabled() else 1
     one_large_trial = batch < threads and batch * robots >= fk.PARALLEL_VIEWS
     return (type(sim.controller) is Marconi2019 and isinstance(sim.camera, FastCamera)
-            and sim.recorder is None and sim.timer is None and not one_large_trial)
+            and sim.timer is None and not one_large_trial)
 
 
 def advance(sim, steps: int, progress=None) -> None:
     """Advance ``sim`` (a ``Simulation`` that :func:`supports` accepts) by ``steps`` steps,
     exactly as that many ``sim.step()`` calls would."""
     from . import physics_kernel
-    from .controllers import marconi
-    from .proximity import NOISE_STREAM, _kernel_params
+    from .proximity import NOISE_STREAM, kernel_params
     sc, s, ctrl = sim.scenario, sim.state, sim.controller
     batch, robots = s.poses.shape[:2]
     noisy = sc.proximity.noise_std > 0
     no_detection = sc.proximity.no_detection
-    sensing = (*_kernel_params(sc.proximity, sc.arena.half, sc.robots.radius, noisy),
+    sensing = (*kernel_params(sc.proximity, sc.arena.half, sc.robots.radius, noisy),
                *sim.camera.kernel_inputs(sc.disks.radius, sc.disks.height, sc.robots.radius))
-    weights = marconi._AVOIDER_WEIGHTS
-    control = (ctrl.context.rng.keys, ctrl.epuck_flag, sim.dt, ctrl.options.switch_time,
-               np.stack([ctrl.kernel_options(True, no_detection),
-                         ctrl.kernel_options(False, no_detection)]),
-               np.stack([weights, -weights]), marconi._W_STREAM, marconi._FRONT_STREAM,
-               physics_kernel._params(sc.physics, sc.robots.radius, sc.arena.half,
-                                      sc.disks.collect_radius))
+    control = (sim.dt, *ctrl.run_kernel_inputs(no_detection),
+               physics_kernel.params(sc.physics, sc.robots.radius, sc.arena.half,
+                                     sc.disks.collect_radius))
     for name in ("poses", "wheels", "disks_xy"):
         setattr(s, name, np.ascontiguousarray(getattr(s, name), dtype=np.float64))
     s.controller_state = np.ascontiguousarray(s.controller_state, dtype=np.int8)
@@ -163,9 +190,43 @@ def advance(sim, steps: int, progress=None) -> None:
                            for step in range(first, first + chunk)]) if noisy
                  else np.zeros((chunk, 0, 0, 0)))
         counts = np.empty((batch, chunk), np.int16)
-        run(first, chunk, world, sensing, control, noise, scratch, blobs, counts)
+        record, times = _record_block(sim.recorder, batch, first, chunk, slots)
+        run(first, chunk, world, sensing, control, noise, scratch, blobs, counts, record)
+        if sim.recorder is not None:
+            sim.recorder.add_block([step * sim.dt for step in times],
+                                   _recorded_frames(record))
         s.step += chunk
         sim._counts.extend(counts.T)
         done += chunk
         if progress is not None:
             progress(chunk)
+
+
+def _record_block(recorder, batch: int, first: int, steps: int, slots: tuple[int, ...]):
+    """The kernel's ``record`` arrays for steps ``first .. first + steps - 1`` and the
+    steps they will hold (empty arrays when nothing is recorded)."""
+    slot_of = np.full(batch, -1, np.int64)
+    every = 1 if recorder is None else recorder.every
+    start = -(-first // every) * every
+    steps_kept = list(range(start, first + steps, every)) if recorder is not None else []
+    rows = 0
+    if recorder is not None:
+        rows = recorder.index.size
+        slot_of[recorder.index] = np.arange(rows)
+    shape = (rows, len(steps_kept), slots[1])
+    record = (slot_of, every, start, np.empty((*shape, 3)), np.empty((*shape, 2), np.float32),
+              np.empty(shape, np.int8), np.empty((*shape, 8), np.float32),
+              np.empty((*shape, slots[2]), np.bool_), np.empty((6, *shape, slots[2]),
+                                                             np.float32),
+              np.empty((*shape, slots[2]), np.int8), np.empty((*shape, slots[2]), np.int32))
+    return record, steps_kept
+
+
+def _recorded_frames(record) -> dict[str, np.ndarray]:
+    """The record arrays under ``Recorder``'s field names."""
+    poses, wheels, state, prox, valid, floats, colour, source = record[3:]
+    frames = {"poses": poses, "wheels": wheels, "state": state, "proximity": prox,
+              "blob_valid": valid, "blob_colour": colour, "blob_source": source}
+    for f, name in enumerate(("size", "orientation", "x", "y", "width", "height")):
+        frames[f"blob_{name}"] = floats[f]
+    return frames

@@ -190,6 +190,16 @@ class Marconi2019(Controller):
             self._options_table[key] = self._kernel_options(*key)
         return self._options_table[key]
 
+    def run_kernel_inputs(self, no_detection: float) -> tuple:
+        """What ``run_kernel`` needs to decide for this controller inside its loop: the
+        trials' random keys, the e-puck memory (updated in place), the switch time, the
+        option arrays and eq. 3's weights of both phases (foraging first), the streams."""
+        phases = np.stack([self.kernel_options(True, no_detection),
+                           self.kernel_options(False, no_detection)])
+        weights = np.stack([_AVOIDER_WEIGHTS, -_AVOIDER_WEIGHTS])
+        return (self.context.rng.keys, self.epuck_flag, self.options.switch_time, phases,
+                weights, _W_STREAM, _FRONT_STREAM)
+
     def _kernel_options(self, foraging: bool, no_detection: float) -> np.ndarray:
         """``marconi_kernel``'s option array (``O_*``), each value as the numpy path has it."""
         from . import marconi_kernel as mk
