@@ -4,7 +4,8 @@ Prints one table (scenario, robots, batch, simulated s, wall s, real-time factor
 steps/s, peak memory) over the groups: the paper's study (simulation on 2 workers, and
 ``swarmforage reproduce`` end to end), the 5-robot paper scene at batch 1, 40 and 1,000,
 robots 5 -> 10,000 and disks 40 -> 4,000 at constant density, the camera (compiled, numpy,
-reference) and the Lua controller. ``--profile`` adds where a step's time goes, per stage.
+reference), the Lua controller and the memory of a 10,000-trial batch. ``--profile`` adds
+where a step's time goes, per stage (on the step-by-step path, which times each stage).
 Numbers, not assertions: the machine may be shared (the load average is printed).
 """
 
@@ -21,9 +22,10 @@ from swarmforage import Simulation, accel
 from swarmforage.timing import STAGES, StageTimer
 
 from . import bench_camera, scenes, study
+from .memory import memory_rows
 from .suite import Case, Row, cases, measure, simulation_case
 
-GROUPS = ("study", "batch", "robots", "disks", "camera", "lua")
+GROUPS = ("study", "batch", "robots", "disks", "camera", "lua", "memory")
 COLUMNS = (("group", "<7", "{}"), ("scenario", "<22", "{}"), ("robots", ">7", "{}"),
            ("batch", ">6", "{}"), ("sim s", ">7", "{:.1f}"), ("wall s", ">8", "{:.3f}"),
            ("CPU s", ">8", "{:.3f}"), ("x real", ">9", "{:.0f}"),
@@ -133,6 +135,8 @@ def main() -> None:
         todo += lua_cases(args.quick)
     rows = study_rows(args.quick) if "study" in args.only else []
     rows += [measure(case, args.repeat) for case in todo]
+    if "memory" in args.only:
+        rows += memory_rows()
     print_table(rows)
     entries = profile(args.quick) if args.profile else []
     if entries:
