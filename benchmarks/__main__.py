@@ -45,10 +45,13 @@ def study_rows(quick: bool) -> list[Row]:
     """The study's two targets; the simulation is timed as the median of 3 (1 if quick)."""
     steps = study.robot_steps()
     simulated = study.simulated_trial_seconds()
-    walls = [study.simulate(workers=2) for _ in range(1 if quick else 3)]
-    wall = sorted(walls)[len(walls) // 2]
-    rows = [Row("study", "paper study (2 workers)", 0, 80, simulated, wall, float("nan"),
-                simulated / wall, steps / wall, float("nan"), "simulation only", walls)]
+    rows = []
+    for workers, name, note in ((2, "paper study (2 workers)", "simulation only"),
+                                (1, "paper study (threads)", "simulation only, 1 process")):
+        walls = [study.simulate(workers) for _ in range(1 if quick else 3)]
+        wall = sorted(walls)[len(walls) // 2]
+        rows.append(Row("study", name, 0, 80, simulated, wall, float("nan"),
+                        simulated / wall, steps / wall, float("nan"), note, walls))
     end_to_end = study.reproduce_end_to_end()
     rows.append(Row("study", "swarmforage reproduce", 0, 80, simulated, end_to_end,
                     float("nan"), simulated / end_to_end, steps / end_to_end, float("nan"),

@@ -34,9 +34,15 @@ def simulated_trial_seconds() -> float:
 def simulate(workers: int = 2) -> float:
     """Wall seconds to simulate the study on ``workers`` processes, batches grouped as
     ``reproduce`` groups them (forked after a warm-up here, so that workers inherit the
-    loaded kernels; what ``reproduce`` does, without writing results)."""
+    loaded kernels; what ``reproduce`` does, without writing results). ``workers=1``: in
+    this process, where the run kernel spreads each group's trials over numba's threads."""
     groups = group_batches(_study_batches(), workers)
     simulate_group(groups[-1][:1])  # warm-up in the parent: kernels load before the fork
+    if workers == 1:
+        start = time.perf_counter()
+        for group in groups:
+            simulate_group(group)
+        return time.perf_counter() - start
     context = multiprocessing.get_context("fork" if sys.platform == "linux" else "spawn")
     start = time.perf_counter()
     with ProcessPoolExecutor(workers, mp_context=context, initializer=use_parallel,

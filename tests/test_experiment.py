@@ -130,3 +130,20 @@ def test_grouped_batches_give_each_batch_its_own_results():
         assert result.round_number == batch.round_number
         for name in ("seeds", "trial_ids", "counts", "final_poses", "collected_by"):
             assert (getattr(result, name) == getattr(alone, name)).all(), name
+
+
+def test_default_workers_one_process_for_the_run_kernel_else_one_per_core():
+    import os
+
+    from swarmforage import accel
+    paper = plan([experiment.load_scenario("paper-5robots")])
+    other = plan([scenario_from_dict({**DENSE, "controller": {"name": "braitenberg"}})])
+    previous = accel.use_numba(False)
+    try:
+        assert experiment.default_workers(paper) == (os.cpu_count() or 1)
+        if previous:
+            accel.use_numba(True)
+            assert experiment.default_workers(paper) == 1
+            assert experiment.default_workers(paper + other) == (os.cpu_count() or 1)
+    finally:
+        accel.use_numba(previous)

@@ -71,8 +71,10 @@ def _rounds(ctx: click.Context, param: click.Parameter, text: str | None):
     return tuple(out)
 
 
-_WORKERS = click.option("--workers", type=int, default=2, show_default=True,
-                        help="Processes that run batches in parallel (1: no pool).")
+_WORKERS = click.option("--workers", type=int, default=None,
+                        help="Processes that run batches in parallel (1: no pool). Default: "
+                             "1 when the compiled run kernel runs every batch (it uses every "
+                             "core through threads), else one per core.")
 _JSON = click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON "
                      "(per scenario and round: every trial's value, mean, std, 68 % ranges) "
                      "instead of tables.")

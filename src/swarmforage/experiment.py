@@ -29,6 +29,7 @@ from rich.progress import (BarColumn, Progress, TaskProgressColumn, TextColumn,
                            TimeElapsedColumn, TimeRemainingColumn)
 
 from . import __version__
+from .accel import numba_enabled
 from .errors import ConfigError
 from .lua.errors import LuaScriptError
 from .metrics import trial_frame
@@ -232,7 +233,8 @@ def _now() -> str:
 
 def run_experiment(scenarios: ScenarioLike | Sequence[ScenarioLike], out: str | Path, *,
                    trials: int | None = None, rounds: Sequence[int] | None = None,
-                   seed: int | None = None, duration: float | None = None, workers: int = 2,
+                   seed: int | None = None, duration: float | None = None,
+                   workers: int | None = None,
                    resume: bool = False, overwrite: bool = False, csv: bool = False,
                    figures: bool = True, record: RecordRequest | None = None,
                    progress: bool = False) -> Results:
@@ -241,7 +243,7 @@ def run_experiment(scenarios: ScenarioLike | Sequence[ScenarioLike], out: str | 
 
     ``trials``, ``rounds``, ``seed`` (the master seed of every scenario) and ``duration``
     replace the scenarios' ``run`` settings. ``workers`` processes run batches in parallel
-    (1: in this process). ``resume`` keeps the batches a previous, identical run finished;
+    (1: in this process; None: :func:`default_workers`). ``resume`` keeps the batches a previous, identical run finished;
     ``overwrite`` deletes a previous run first; without either, a folder holding results is
     refused (:class:`~swarmforage.storage.ResultsDirError`). ``csv`` adds CSV copies of the
     tables; ``figures=False`` skips drawing (``swarmforage report`` draws them later).
@@ -256,14 +258,15 @@ def run_experiment(scenarios: ScenarioLike | Sequence[ScenarioLike], out: str | 
     if len({s.run.seed for s in resolved}) > 1:
         raise ConfigError("run.seed", "the scenarios of one run have different master seeds",
                           allowed="one master seed: pass seed= (--seed)")
-    if workers < 1:
+    if workers is not None and workers < 1:
         raise ConfigError("workers", f"{workers} is out of range", allowed="1 <= value",
                           source="--workers")
     batches = plan(resolved, record)
     folder = ResultsDir.create(out, manifest(resolved, batches, record), resume=resume,
                                overwrite=overwrite)
     todo = [b for b in batches if not folder.has_batch(b.key)]
-    _execute(todo, folder, workers, _ProgressBar(batches, todo, enabled=progress))
+    _execute(todo, folder, default_workers(todo) if workers is None else workers,
+             _ProgressBar(batches, todo, enabled=progress))
     folder.combine([b.key for b in batches], csv=csv)
     results = folder.results()
     from .report import write_report  # report draws figures: matplotlib loads only here
@@ -292,6 +295,18 @@ def rerun(results_dir: str | Path, out: str | Path, **options) -> Results:
 
 
 # -- execution ---------------------------------------------------------------------------
+def default_workers(batches: Sequence[Batch]) -> int:
+    """Worker processes for ``batches`` when none are asked for: one (this process) when
+    the compiled run kernel runs them all, as it already spreads a batch's trials over
+    numba's threads (no pool to start, no second copy of the kernels to load); else one
+    per core."""
+    if numba_enabled():
+        from .run_kernel import supports_scenario
+        if all(supports_scenario(b.scenario, len(b.trials)) for b in batches):
+            return 1
+    return os.cpu_count() or 1
+
+
 def _execute(todo: list[Batch], folder: ResultsDir, workers: int,
              bar: "_ProgressBar") -> None:
     """Simulate the batches ``todo`` (in groups, :func:`group_batches`) and save each as

@@ -141,17 +141,22 @@ def run_parallel(first, steps, world, sensing, control, q_noise, scratch, blobs,
 CHUNK_STEPS = 200
 
 
-def supports(sim) -> bool:
-    """Whether :func:`advance` can run ``sim``: the paper's controller itself (not a
-    subclass), the fast camera, no stage timer, and not a single large trial (whose views
-    the step-by-step path spreads over threads within each step)."""
-    from .camera.fast import FastCamera
-    from .controllers.marconi import Marconi2019
-    batch, robots = sim.state.poses.shape[:2]
+def supports_scenario(scenario, batch: int) -> bool:
+    """Whether batches of ``batch`` trials of ``scenario`` run here: the paper's
+    controller, the fast camera, and not a single large trial (whose views the
+    step-by-step path spreads over threads within each step)."""
     threads = nb.get_num_threads() if parallel_enabled() else 1
-    one_large_trial = batch < threads and batch * robots >= fk.PARALLEL_VIEWS
-    return (type(sim.controller) is Marconi2019 and isinstance(sim.camera, FastCamera)
-            and sim.timer is None and not one_large_trial)
+    one_large_trial = batch < threads and batch * scenario.robots.count >= fk.PARALLEL_VIEWS
+    return (scenario.controller.name == "marconi2019" and scenario.camera.model == "fast"
+            and not one_large_trial)
+
+
+def supports(sim) -> bool:
+    """Whether :func:`advance` can run ``sim``: :func:`supports_scenario`, with the paper's
+    controller itself (not a subclass or another factory's) and no stage timer."""
+    from .controllers.marconi import Marconi2019
+    return (type(sim.controller) is Marconi2019 and sim.timer is None
+            and supports_scenario(sim.scenario, sim.state.poses.shape[0]))
 
 
 def advance(sim, steps: int, progress=None) -> None:
