@@ -72,6 +72,23 @@ def test_crowd_uses_cell_lists_and_camera_grids(monkeypatch):
     assert got.counts[:, -1].min() > 0
 
 
+def test_one_large_trial_with_its_robots_on_threads(monkeypatch):
+    """The loop that spreads each step's robots over threads (lowered threshold)."""
+    import numba
+    if numba.get_num_threads() < 2:
+        pytest.skip("needs two numba threads")
+    from swarmforage.camera import fast_kernel
+    monkeypatch.setattr(fast_kernel, "PARALLEL_VIEWS", 100)
+    assert run_kernel._pick_loop(1, 150).func is run_kernel.run_robots_parallel
+    scenario = scenario_from_dict({
+        "name": "crowd", "arena": {"side": 3.0},
+        "disks": {"count": 300, "seed": 2, "radius": 0.03},
+        "robots": {"count": 150, "seed": 3, "random_rounds": 1},
+        "proximity": {"noise_std": 0.002}})
+    ref, got, _ = stepwise_and_compiled(scenario, 1, [4], 2.0, monkeypatch)
+    assert same_results(ref, got) == []
+
+
 def test_threads_do_not_change_a_trial(monkeypatch):
     scenario = load_scenario("paper-5robots")
     seeds = list(range(6))

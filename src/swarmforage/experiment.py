@@ -302,7 +302,7 @@ def default_workers(batches: Sequence[Batch]) -> int:
     per core."""
     if numba_enabled():
         from .run_kernel import supports_scenario
-        if all(supports_scenario(b.scenario, len(b.trials)) for b in batches):
+        if all(supports_scenario(b.scenario) for b in batches):
             return 1
     return os.cpu_count() or 1
 

@@ -1,6 +1,6 @@
 """The eight proximity sensors (``proximity.read_proximity``) as a numba kernel, bit for bit.
 
-Per trial (``read_trial``): the walls of robots near one, the other robots within sensing
+Per robot (``read_robot``): the walls if it is near one, the other robots within sensing
 reach (found densely for small swarms, by cell list for large ones, in increasing index
 order as the numpy path pairs them), then the no-detection value and the noise, with
 numpy's expressions in numpy's order.
@@ -29,72 +29,83 @@ def _wrap(a):
 
 
 @_jit
-def read_trial(b, poses, angles, prm, noise, out, near):
-    """Every sensor reading of trial ``b`` into ``out[b]`` ``(N, S)``: nearest wall or
-    robot point in the cone, ``noise[b]`` (already scaled; unused unless ``prm[Q_NOISE]``)
-    added to detections. ``near``: scratch of at least N indices."""
+def trial_grid(b, poses, prm):
+    """What :func:`read_robot` shares across the robots of trial ``b``: their positions and
+    their cell list (a stand-in for small swarms, which pair densely)."""
+    xy = poses[b, :, :2].copy()
+    return xy, maybe_grid(xy, prm[Q_REACH], xy.shape[0] <= DENSE_LIMIT)
+
+
+@_jit
+def read_robot(b, i, poses, angles, prm, noise, out, near, xy, grid):
+    """Every sensor reading of robot ``i`` of trial ``b`` into ``out[b, i]``: nearest wall
+    or robot point in the cone, ``noise[b, i]`` (already scaled; unused unless
+    ``prm[Q_NOISE]``) added to detections. ``near``: scratch of at least N indices;
+    ``xy``, ``grid``: :func:`trial_grid`."""
     n, sensors = poses.shape[1], angles.shape[0]
     ring, rng, half_open, half = prm[Q_RING], prm[Q_RANGE], prm[Q_HALF_OPEN], prm[Q_ARENA]
     radius = prm[Q_RADIUS]
     wall_reach = ring + rng
     cos_half = math.cos(half_open)
-    for i in range(n):
-        x, y, th = poses[b, i, 0], poses[b, i, 1], poses[b, i, 2]
-        near_wall = (abs(x) > half - wall_reach) or (abs(y) > half - wall_reach)
-        for s in range(sensors):
-            best = np.inf
-            if near_wall:
-                psi = th + angles[s]
-                ox, oy = x + ring * math.cos(psi), y + ring * math.sin(psi)
-                for wall in range(4):
-                    if wall == 0:
-                        nu, d = 0.0, half - ox
-                    elif wall == 1:
-                        nu, d = np.pi, half + ox
-                    elif wall == 2:
-                        nu, d = np.pi / 2, half - oy
-                    else:
-                        nu, d = -np.pi / 2, half + oy
-                    delta = max(abs(_wrap(psi - nu)) - half_open, 0.0)
-                    cos = math.cos(delta)
-                    dist = max(d, 0.0) / max(cos, 1e-12) if cos > 1e-12 else np.inf
-                    best = min(best, dist)
-            out[b, i, s] = best
+    x, y, th = poses[b, i, 0], poses[b, i, 1], poses[b, i, 2]
+    near_wall = (abs(x) > half - wall_reach) or (abs(y) > half - wall_reach)
+    for s in range(sensors):
+        best = np.inf
+        if near_wall:
+            psi = th + angles[s]
+            ox, oy = x + ring * math.cos(psi), y + ring * math.sin(psi)
+            for wall in range(4):
+                if wall == 0:
+                    nu, d = 0.0, half - ox
+                elif wall == 1:
+                    nu, d = np.pi, half + ox
+                elif wall == 2:
+                    nu, d = np.pi / 2, half - oy
+                else:
+                    nu, d = -np.pi / 2, half + oy
+                delta = max(abs(_wrap(psi - nu)) - half_open, 0.0)
+                cos = math.cos(delta)
+                dist = max(d, 0.0) / max(cos, 1e-12) if cos > 1e-12 else np.inf
+                best = min(best, dist)
+        out[b, i, s] = best
     if n > 1:
-        xy = poses[b, :, :2].copy()
-        dense = n <= DENSE_LIMIT
-        grid = maybe_grid(xy, prm[Q_REACH], dense)
         reach2 = prm[Q_REACH] * prm[Q_REACH]
-        for i in range(n):
-            for a in range(neighbours(near, xy, i, grid, reach2, dense)):
-                j = near[a]
-                for s in range(sensors):
-                    psi = poses[b, i, 2] + angles[s]
-                    cos_psi, sin_psi = math.cos(psi), math.sin(psi)
-                    dx = poses[b, j, 0] - (poses[b, i, 0] + ring * cos_psi)
-                    dy = poses[b, j, 1] - (poses[b, i, 1] + ring * sin_psi)
-                    rho = math.hypot(dx, dy)
-                    inside = dx * cos_psi + dy * sin_psi >= rho * cos_half
-                    best = max(rho - radius, 0.0) if inside else np.inf
-                    for edge in (psi - half_open, psi + half_open):
-                        ux, uy = math.cos(edge), math.sin(edge)
-                        along = dx * ux + dy * uy
-                        cross = dx * uy - dy * ux
-                        perp2 = cross * cross
-                        t = along - math.sqrt(max(radius * radius - perp2, 0.0))
-                        if along > 0 and perp2 <= radius * radius:
-                            best = min(best, max(t, 0.0))
-                    out[b, i, s] = min(out[b, i, s], best)
+        for a in range(neighbours(near, xy, i, grid, reach2, n <= DENSE_LIMIT)):
+            j = near[a]
+            for s in range(sensors):
+                psi = th + angles[s]
+                cos_psi, sin_psi = math.cos(psi), math.sin(psi)
+                dx = poses[b, j, 0] - (x + ring * cos_psi)
+                dy = poses[b, j, 1] - (y + ring * sin_psi)
+                rho = math.hypot(dx, dy)
+                inside = dx * cos_psi + dy * sin_psi >= rho * cos_half
+                best = max(rho - radius, 0.0) if inside else np.inf
+                for edge in (psi - half_open, psi + half_open):
+                    ux, uy = math.cos(edge), math.sin(edge)
+                    along = dx * ux + dy * uy
+                    cross = dx * uy - dy * ux
+                    perp2 = cross * cross
+                    t = along - math.sqrt(max(radius * radius - perp2, 0.0))
+                    if along > 0 and perp2 <= radius * radius:
+                        best = min(best, max(t, 0.0))
+                out[b, i, s] = min(out[b, i, s], best)
     noisy = prm[Q_NOISE] > 0
-    for i in range(n):
-        for s in range(sensors):
-            dist = out[b, i, s]
-            if dist <= rng:
-                if noisy:
-                    dist = min(max(dist + noise[b, i, s], 0.0), rng)
-                out[b, i, s] = dist
-            else:
-                out[b, i, s] = prm[Q_NO_DETECTION]
+    for s in range(sensors):
+        dist = out[b, i, s]
+        if dist <= rng:
+            if noisy:
+                dist = min(max(dist + noise[b, i, s], 0.0), rng)
+            out[b, i, s] = dist
+        else:
+            out[b, i, s] = prm[Q_NO_DETECTION]
+
+
+@_jit
+def read_trial(b, poses, angles, prm, noise, out, near):
+    """:func:`read_robot` for every robot of trial ``b``."""
+    xy, grid = trial_grid(b, poses, prm)
+    for i in range(poses.shape[1]):
+        read_robot(b, i, poses, angles, prm, noise, out, near, xy, grid)
 
 
 @_jit

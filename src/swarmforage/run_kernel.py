@@ -13,6 +13,8 @@ one parallel region per call instead of one per stage and step.
 
 from __future__ import annotations
 
+import functools
+
 import numba as nb
 import numpy as np
 
@@ -20,7 +22,7 @@ from .accel import parallel_enabled
 from .camera import fast_kernel as fk
 from .controllers.marconi_kernel import decide_robot
 from .physics_kernel import act_trial
-from .proximity_kernel import read_trial
+from .proximity_kernel import read_robot, read_trial, trial_grid
 
 _jit = nb.njit(cache=True, error_model="numpy")
 _INT32_MIN = np.iinfo(np.int32).min
@@ -37,23 +39,34 @@ def _clear_views(b, floats, colour, source, valid, count):
 
 
 @_jit
-def _observe_trial(b, poses, disks, collected, c_prm, parts, angles, blobs, bufs):
-    """Every view of trial ``b`` into ``blobs`` (the camera kernel on the trial alone);
-    returns the buffers, grown when a view needed more room."""
+def _observe_view(v, p, d, c, c_prm, parts, normals, rows, angles, grids, bufs, out):
+    """View ``v`` of the one-trial slices ``p, d, c`` into ``out``; returns the camera
+    buffers, grown (and the view redone) when the view needed more room."""
+    while not fk._view(v, p, d, c, c_prm, parts, normals, rows, angles, grids, bufs, out):
+        bufs = fk._buffers_jit(2 * bufs[0].shape[0], 2 * bufs[2].shape[0], d.shape[1],
+                               p.shape[1], int(c_prm[fk.P_RES]))
+    return bufs
+
+
+@_jit
+def _trial_slices(b, poses, disks, collected, blobs):
+    """Trial ``b``'s arrays as one-trial batches, the camera kernel's view of a trial."""
     floats, colour, source, valid, count = blobs
     _clear_views(b, floats, colour, source, valid, count)
-    p, d, c = poses[b:b + 1], disks[b:b + 1], collected[b:b + 1]
     out = (floats[:, b:b + 1], colour[b:b + 1], source[b:b + 1], valid[b:b + 1],
            count[b:b + 1])
+    return poses[b:b + 1], disks[b:b + 1], collected[b:b + 1], out
+
+
+@_jit
+def _observe_trial(b, poses, disks, collected, c_prm, parts, angles, blobs, bufs):
+    """Every view of trial ``b`` into ``blobs`` (the camera kernel on the trial alone);
+    returns the camera buffers."""
+    p, d, c, out = _trial_slices(b, poses, disks, collected, blobs)
     grids, normals, rows = fk._prepare(p, d, c_prm, parts)
-    v = 0
-    while v < poses.shape[1]:
-        if fk._view(v, p, d, c, c_prm, parts, normals, rows, angles, grids, bufs, out):
-            v += 1
-        else:
-            segments, runs = 2 * bufs[0].shape[0], 2 * bufs[2].shape[0]
-            bufs = fk._buffers_jit(segments, runs, disks.shape[1], poses.shape[1],
-                                   int(c_prm[fk.P_RES]))
+    for v in range(poses.shape[1]):
+        bufs = _observe_view(v, p, d, c, c_prm, parts, normals, rows, angles, grids, bufs,
+                             out)
     return bufs
 
 
@@ -134,6 +147,49 @@ def run_parallel(first, steps, world, sensing, control, q_noise, scratch, blobs,
                    record)
 
 
+@nb.njit(cache=True, error_model="numpy", parallel=True)
+def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch, blobs,
+                        counts, record, chunks):
+    """:func:`_run_trial`'s steps for a batch of few, large trials: each step's sensing
+    and decisions of every robot, in ``chunks`` shares, spread over numba's threads (a
+    robot's sensing and decision read the state only), its act stage on one (contacts
+    couple the robots)."""
+    poses, wheels, disks, collected_by, collected_step, state = world
+    angles, q_prm, c_prm, parts, tables = sensing
+    dt, keys, flag, switch_time, phases, weights, w_stream, front_stream, k_prm = control
+    prox, command, newly, collected = scratch
+    floats, colour, valid = blobs[0], blobs[1], blobs[3]
+    batch, robots, n_disks = poses.shape[0], poses.shape[1], disks.shape[1]
+    chunks = min(robots, chunks)
+    res = int(c_prm[fk.P_RES])
+    for k in range(steps):
+        step = first + k
+        phase = 0 if step * dt <= switch_time else 1  # Behaviour state (lines 127-129)
+        for b in range(batch):
+            for d in range(n_disks):
+                collected[b, d] = collected_by[b, d] >= 0
+            xy, grid = trial_grid(b, poses, q_prm)
+            p, d_, c, out = _trial_slices(b, poses, disks, collected, blobs)
+            grids, normals, rows = fk._prepare(p, d_, c_prm, parts)
+            for chunk in nb.prange(chunks):
+                near = np.empty(robots, np.int64)
+                bufs = fk._buffers_jit(256, 512, n_disks, robots, res)
+                for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
+                    read_robot(b, i, poses, angles, q_prm, q_noise[k], prox, near, xy, grid)
+                    bufs = _observe_view(i, p, d_, c, c_prm, parts, normals, rows, tables,
+                                         grids, bufs, out)
+                    decide_robot(b, i, prox, valid, floats[0], floats[1], floats[2],
+                                 floats[3], colour, weights[phase], keys[b], step, w_stream,
+                                 front_stream, phases[phase], flag, state, command)
+            _record(b, step, record, poses, wheels, state, prox, blobs)
+            act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step,
+                      k_prm, newly)
+            total = 0
+            for d in range(n_disks):
+                total += collected_by[b, d] >= 0
+            counts[b, k] = total
+
+
 # -- the Python side: when the kernel can run a simulation, and handing it the arrays ------
 
 #: Steps per kernel call: progress is reported between calls; each call is one parallel
@@ -141,14 +197,10 @@ def run_parallel(first, steps, world, sensing, control, q_noise, scratch, blobs,
 CHUNK_STEPS = 200
 
 
-def supports_scenario(scenario, batch: int) -> bool:
-    """Whether batches of ``batch`` trials of ``scenario`` run here: the paper's
-    controller, the fast camera, and not a single large trial (whose views the
-    step-by-step path spreads over threads within each step)."""
-    threads = nb.get_num_threads() if parallel_enabled() else 1
-    one_large_trial = batch < threads and batch * scenario.robots.count >= fk.PARALLEL_VIEWS
-    return (scenario.controller.name == "marconi2019" and scenario.camera.model == "fast"
-            and not one_large_trial)
+def supports_scenario(scenario) -> bool:
+    """Whether batches of ``scenario`` run here: the paper's controller and the fast
+    camera."""
+    return scenario.controller.name == "marconi2019" and scenario.camera.model == "fast"
 
 
 def supports(sim) -> bool:
@@ -156,7 +208,7 @@ def supports(sim) -> bool:
     controller itself (not a subclass or another factory's) and no stage timer."""
     from .controllers.marconi import Marconi2019
     return (type(sim.controller) is Marconi2019 and sim.timer is None
-            and supports_scenario(sim.scenario, sim.state.poses.shape[0]))
+            and supports_scenario(sim.scenario))
 
 
 def advance(sim, steps: int, progress=None) -> None:
@@ -184,8 +236,7 @@ def advance(sim, steps: int, progress=None) -> None:
     slots = (batch, robots, sc.camera.max_blobs)
     blobs = (np.zeros((6, *slots)), np.zeros(slots, np.int8), np.zeros(slots, np.int32),
              np.zeros(slots, np.bool_), np.zeros(slots[:2], np.int32))
-    parallel = batch > 1 and parallel_enabled() and nb.get_num_threads() > 1
-    run = run_parallel if parallel else run_serial
+    run = _pick_loop(batch, robots)
     done = 0
     while done < steps:
         chunk = min(CHUNK_STEPS, steps - done)
@@ -205,6 +256,18 @@ def advance(sim, steps: int, progress=None) -> None:
         done += chunk
         if progress is not None:
             progress(chunk)
+
+
+def _pick_loop(batch: int, robots: int):
+    """Trials on threads when there are at least as many as threads; the robots of each
+    step on threads for fewer, large trials (from ``fast_kernel.PARALLEL_VIEWS`` views a
+    step, enough work to pay for a parallel region per step); else one thread."""
+    threads = nb.get_num_threads() if parallel_enabled() else 1
+    if threads > 1 and batch >= threads:
+        return run_parallel
+    if threads > 1 and batch * robots >= fk.PARALLEL_VIEWS:
+        return functools.partial(run_robots_parallel, chunks=8 * threads)
+    return run_serial
 
 
 def _record_block(recorder, batch: int, first: int, steps: int, slots: tuple[int, ...]):
