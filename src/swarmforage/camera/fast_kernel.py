@@ -249,7 +249,8 @@ def _candidates(out, b, xy, start, index, cells, half, ox, oy, fx, fy, rx, ry, e
                 rng, tan_w):
     """Fill ``out`` with the (ascending) indices of the points of trial ``b`` whose circles
     of radius ``extent`` may meet the view's field-of-view wedge within ``rng``; return
-    their number (``-1`` if ``out`` is too small)."""
+    their number (``-1`` if ``out`` may be too small: it needs room for every point of a
+    visited cell, as every point is written before it is tested)."""
     size = 2.0 * half / cells
     reach = rng + extent
     if tan_w < _INF:  # bounding box of the sector: apex, arc ends, arc's axis extremes
@@ -268,24 +269,22 @@ def _candidates(out, b, xy, start, index, cells, half, ox, oy, fx, fy, rx, ry, e
     gy0 = min(max(int((y0 + half) / size), 0), cells - 1)
     gy1 = min(max(int((y1 + half) / size), 0), cells - 1)
     slack = extent * math.sqrt(1.0 + tan_w * tan_w)
+    narrow = tan_w < _INF
     n = 0
     for gy in range(gy0, gy1 + 1):
         for gx in range(gx0, gx1 + 1):
             c = (b * cells + gy) * cells + gx
+            if n + start[c + 1] - start[c] > out.shape[0]:
+                return -1
             for j in range(start[c], start[c + 1]):
+                # without branches: about half the points fail, unpredictably
                 i = index[j]
                 dx, dy = xy[b, i, 0] - ox, xy[b, i, 1] - oy
-                if dx * dx + dy * dy > reach * reach:
-                    continue
                 along = dx * fx + dy * fy
-                if along < -extent:
-                    continue
-                if tan_w < _INF and abs(dx * rx + dy * ry) - tan_w * along > slack:
-                    continue
-                if n == out.shape[0]:
-                    return -1
+                drop = ((dx * dx + dy * dy > reach * reach) | (along < -extent)
+                        | (narrow & (abs(dx * rx + dy * ry) - tan_w * along > slack)))
                 out[n] = i
-                n += 1
+                n += not drop
     if gx1 > gx0 or gy1 > gy0:  # several cells: restore index order
         sort_ascending(out, n)
     return n
