@@ -53,6 +53,15 @@ _SEG_I = 4   # row, item, owner, colour
 _RUN_I = 5   # row, c0, c1, item, colour
 
 _jit = nb.njit(cache=True, error_model="numpy", fastmath=False)
+#: The per-view functions only borrow arrays from their callers; they are compiled
+#: without numba's reference counting (``_nrt=False``). With it, numba increments and
+#: decrements every array argument and view and relies on a pruning pass to remove the
+#: pairs, which fails in functions of this size and shape: dozens of atomic calls per
+#: view were left in ``_view``, ``_blobs``, ``_runs``, ``_candidates`` and
+#: ``_rectangle_search``, about a quarter of a view's cost. They must allocate nothing
+#: (numba refuses to compile an allocation without it, e.g. a slice copy between two
+#: rows of one array, which may overlap).
+_borrow = nb.njit(cache=True, error_model="numpy", fastmath=False, _nrt=False)
 
 
 @_jit
@@ -167,7 +176,7 @@ def _shadow_interval(q0x, q0y, qwx, qwy, cx, cy, radius):
     return lo, hi
 
 
-@_jit
+@_borrow
 def _may_hide(sf, s, cx, cy, radius, fx, fy, rx, ry):
     """Can the body at ``(cx, cy)`` (relative to the camera) hide part of segment ``s``?
 
@@ -244,7 +253,7 @@ def _build_grid(xy, half, cells):
     return count, index
 
 
-@_jit
+@_borrow
 def _candidates(out, b, xy, start, index, cells, half, ox, oy, fx, fy, rx, ry, extent,
                 rng, tan_w):
     """Fill ``out`` with the (ascending) indices of the points of trial ``b`` whose circles
@@ -290,7 +299,7 @@ def _candidates(out, b, xy, start, index, cells, half, ox, oy, fx, fy, rx, ry, e
     return n
 
 
-@_jit
+@_borrow
 def _disk_segments(sf, si, m, prm, rows, d, item_colour, dx, dy, ox, oy, fx, fy, rx, ry):
     """scanline.floor_disk_rows for one disk in one view: append its row segments to
     ``sf``/``si`` from row ``m``; return the new count (-1: out of room)."""
@@ -327,7 +336,7 @@ def _disk_segments(sf, si, m, prm, rows, d, item_colour, dx, dy, ox, oy, fx, fy,
     return m
 
 
-@_jit
+@_borrow
 def _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame):
     """scanline.part_rows for part ``p`` of robot ``k`` of trial ``b`` in one view
     (``frame``: origin, right, axis, up as 12 floats; ``normals``: cos and sin of every
@@ -412,7 +421,7 @@ def _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame):
     return m
 
 
-@_jit
+@_borrow
 def _runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, hi):
     """Occlusion and columns (fast.runs, scanline.visible_pieces / piece_columns) of the
     view's segments: append the visible runs to ``ri``; return their number (-1: full)."""
@@ -465,7 +474,7 @@ def _runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, hi):
     return r
 
 
-@_jit
+@_borrow
 def _stable_order(key, order):
     """``order`` = the stable argsort of ``key`` (insertion sort: runs come mostly in
     order already, and there are few of them)."""
@@ -478,7 +487,7 @@ def _stable_order(key, order):
         order[k + 1] = i
 
 
-@_jit
+@_borrow
 def _find(parent, i):
     while parent[i] != i:
         parent[i] = parent[parent[i]]
@@ -486,7 +495,7 @@ def _find(parent, i):
     return i
 
 
-@_jit
+@_borrow
 def _union(parent, a, b):
     ra, rb = _find(parent, a), _find(parent, b)
     if ra != rb:
@@ -496,7 +505,7 @@ def _union(parent, a, b):
             parent[ra] = rb
 
 
-@_jit
+@_borrow
 def _areas(px, py, m, table, rows, area, box):
     """Bounding boxes of the points ``px, py[:m]`` rotated by the 4 angles whose
     ``(cos, sin)`` are ``table[rows[k]]``: areas into ``area``, extents into ``box``
@@ -523,7 +532,7 @@ def _areas(px, py, m, table, rows, area, box):
         area[k] = (box[k, 1] - box[k, 0]) * (box[k, 3] - box[k, 2])
 
 
-@_jit
+@_borrow
 def _rectangle_search(px, py, m, table, rows, area, box):
     """vrep_blob.rectangle_search for one blob's run end points ``px, py[:m]``:
     orientation, cx, cy, w, h [px].
@@ -594,7 +603,7 @@ def angle_table(coarse: float) -> np.ndarray:
     return out.reshape(500, 5)
 
 
-@_jit
+@_borrow
 def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, weights):
     """runs.blobs_from_runs + vrep_blob.pack_blobs for one view's runs ``ri[:n_runs]``:
     write its blobs, largest first, into the output slots of view (b, n)."""
@@ -653,7 +662,8 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, w
         start[label[i] + 1] += 1
     for k in range(n_blobs):
         start[k + 1] += start[k]
-    fill[:n_blobs] = start[:n_blobs]
+    for k in range(n_blobs):  # (a slice copy between rows of one array would allocate)
+        fill[k] = start[k]
     for i in range(n_runs):
         members[fill[label[i]]] = i
         fill[label[i]] += 1
@@ -717,7 +727,7 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, w
         out_source[b, n, slot] = source
 
 
-@_jit
+@_borrow
 def _view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids, bufs, out):
     """One view's blobs; returns False when a buffer was too small (caller grows them)."""
     sf, si, ri, cand_d, cand_r, lo, hi, work, fwork, row_runs, weights = bufs
