@@ -336,12 +336,72 @@ def _disk_segments(sf, si, m, prm, rows, d, item_colour, dx, dy, ox, oy, fx, fy,
     return m
 
 
+@_jit
+def _part_misses(xc, yc, zc, radius, near, far, focal, half, res):
+    """Does a part of centre ``(xc, yc, zc)`` (camera coordinates) and half diagonal
+    ``radius`` provably cover no pixel centre? Then ``_part_segments`` would find no row
+    or no column of pixel centres between its projected corners, or every corner beyond
+    the far plane: it can skip projecting them.
+
+    Every corner lies within ``radius`` of the centre (a slightly larger ``r``, for the
+    rounding of the corners' coordinates): its depth ``y >= yc - r``, and when that is in
+    front of the near plane (the corners' projections are then the ones used),
+    ``|x / y - xc / yc| <= r (yc + |xc|) / (yc (yc - r))``, likewise for ``z``. The
+    projections of the corners lie within these bounds, widened by 1e-6 px for rounding
+    (their errors are ~1e-12 px); a span of pixel centres empty for the wider interval
+    is empty for the narrower one."""
+    r = radius * (1.0 + 1e-9) + 1e-12
+    nearest = yc - r
+    if nearest > far * (1.0 + 1e-9):
+        return True
+    if not nearest > near * (1.0 + 1e-9) + 1e-12:
+        return False
+    inv = focal / yc
+    scale = inv * r / nearest * (1.0 + 1e-9)
+    du = scale * (yc + abs(xc)) + 1e-6
+    dw = scale * (yc + abs(zc)) + 1e-6
+    u = half + inv * xc
+    w = half + inv * zc
+    first, last = _pixel_span(w - dw, w + dw, res)
+    c_first, c_last = _pixel_span(u - du, u + du, res)
+    return first > last or c_first > c_last
+
+
+@_borrow
+def _robot_segments(sf, si, m, prm, rows, parts, b, k, poses, normals, frame):
+    """scanline.part_rows for every part of robot ``k`` of trial ``b`` in one view
+    (``frame``: origin, right, axis, up as 12 floats; ``normals``: cos and sin of every
+    part's azimuth in the world): append their row segments from row ``m``; return the
+    new count (-1: out of room). Parts facing away or covering no pixel centre
+    (``_part_misses``) are dropped here, before the call that projects the others: a
+    call with this many array arguments costs more than the tests."""
+    body_radius = prm[P_ROBOT_R]
+    ox, oy, oz = frame[0], frame[1], frame[2]
+    rx_, ry_ = poses[b, k, 0], poses[b, k, 1]
+    for p in range(parts.shape[0]):
+        nx, ny = normals[b, k, p, 0], normals[b, k, p, 1]
+        tx, ty = rx_ + body_radius * nx, ry_ + body_radius * ny
+        if not (ox - tx) * nx + (oy - ty) * ny > 0:
+            continue
+        cx, cy, cz = (tx - ox) + parts[p, 1] * -ny, (ty - oy) + parts[p, 1] * nx, (0.0 - oz) + parts[p, 2]
+        hl, hw = parts[p, 5], parts[p, 6]
+        if _part_misses(_dot3(cx, cy, cz, frame[3], frame[4], frame[5]),
+                        _dot3(cx, cy, cz, frame[6], frame[7], frame[8]),
+                        _dot3(cx, cy, cz, frame[9], frame[10], frame[11]),
+                        math.sqrt(hl * hl + hw * hw), prm[P_NEAR], prm[P_FAR], prm[P_FOCAL],
+                        prm[P_HALF], prm[P_RES]):
+            continue
+        m = _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame)
+        if m < 0:
+            return -1
+    return m
+
+
 @_borrow
 def _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame):
-    """scanline.part_rows for part ``p`` of robot ``k`` of trial ``b`` in one view
-    (``frame``: origin, right, axis, up as 12 floats; ``normals``: cos and sin of every
-    part's azimuth in the world): append its row segments. (Indices, not slices, are
-    passed: a slice costs two atomic reference counts, which showed in the profile.)"""
+    """scanline.part_rows for part ``p`` of robot ``k`` (facing the camera) of trial ``b``
+    in one view: append its row segments. (Indices, not slices, are passed: a slice costs
+    two atomic reference counts, which showed in the profile.)"""
     res, focal, half, near, far = (prm[P_RES], prm[P_FOCAL], prm[P_HALF], prm[P_NEAR],
                                    prm[P_FAR])
     body_radius = prm[P_ROBOT_R]
@@ -352,8 +412,6 @@ def _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame):
     nx, ny = normals[b, k, p, 0], normals[b, k, p, 1]
     rx_, ry_ = poses[b, k, 0], poses[b, k, 1]
     tx, ty = rx_ + body_radius * nx, ry_ + body_radius * ny
-    if not (ox - tx) * nx + (oy - ty) * ny > 0:
-        return m
     tgx, tgy, tgz = -ny, nx, 0.0
     relx, rely, relz = tx - ox, ty - oy, 0.0 - oz
     m1, m2, ca, sa, hl, hw = parts[p, 1], parts[p, 2], parts[p, 3], parts[p, 4], parts[p, 5], parts[p, 6]
@@ -764,11 +822,9 @@ def _view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids, 
             k = cand_r[a]
             if k == n:
                 continue
-            for p in range(parts.shape[0]):
-                m = _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals,
-                                   frame)
-                if m < 0:
-                    return False
+            m = _robot_segments(sf, si, m, prm, rows, parts, b, k, poses, normals, frame)
+            if m < 0:
+                return False
     r = _runs(sf, si, m, ri, prm, n, cand_r, n_r, poses[b], frame, lo, hi)
     if r < 0:
         return False
