@@ -176,9 +176,23 @@ def _shadow_interval(q0x, q0y, qwx, qwy, cx, cy, radius):
     return lo, hi
 
 
-@_borrow
-def _may_hide(sf, s, cx, cy, radius, fx, fy, rx, ry):
-    """Can the body at ``(cx, cy)`` (relative to the camera) hide part of segment ``s``?
+@_jit
+def _body_bounds(cx, cy, radius, fx, fy, rx, ry):
+    """The body half of ``_may_hide``, once per view and body at ``(cx, cy)`` (relative
+    to the camera): its nearest distance, its forward distance and the slopes
+    ``lateral / forward`` of its two tangent rays."""
+    d2 = cx * cx + cy * cy
+    ac, lc = cx * fx + cy * fy, cx * rx + cy * ry
+    root = radius * math.sqrt(_max(d2 - radius * radius, 0.0))
+    den = ac * ac - radius * radius
+    return math.sqrt(d2) - radius, ac, (ac * lc - root) / den, (ac * lc + root) / den
+
+
+@_jit
+def _may_hide(near_c, ac, u0, u1, radius, far, ahead, s0, s1):
+    """Can a body (``_body_bounds``: nearest distance, forward distance, tangent slopes)
+    hide part of a segment (its ends' farthest distance, whether both are ahead of the
+    camera, their slopes)?
 
     A conservative test, looser than ``fast._may_occlude`` (never false where that is
     true), without its arc functions: the body must be nearer than the segment's farther
@@ -186,21 +200,10 @@ def _may_hide(sf, s, cx, cy, radius, fx, fy, rx, ry):
     forward`` of the body's tangent rays must overlap those of the ends. A body it keeps
     needlessly gets an exact shadow interval that misses the segment: no piece changes.
     """
-    q0x, q0y, qwx, qwy = sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9]
-    e0x, e0y = q0x + sf[s, 0] * qwx, q0y + sf[s, 0] * qwy
-    e1x, e1y = q0x + sf[s, 1] * qwx, q0y + sf[s, 1] * qwy
-    far = math.sqrt(_max(e0x * e0x + e0y * e0y, e1x * e1x + e1y * e1y))
-    d2 = cx * cx + cy * cy
-    if math.sqrt(d2) - radius >= far * (1 + 1e-9) + 1e-12:
+    if near_c >= far * (1 + 1e-9) + 1e-12:
         return False
-    a0, a1, ac = e0x * fx + e0y * fy, e1x * fx + e1y * fy, cx * fx + cy * fy
-    if not (a0 > 0 and a1 > 0 and ac > 1.001 * radius):
+    if not (ahead and ac > 1.001 * radius):
         return True
-    l0, l1, lc = e0x * rx + e0y * ry, e1x * rx + e1y * ry, cx * rx + cy * ry
-    s0, s1 = l0 / a0, l1 / a1
-    root = radius * math.sqrt(_max(d2 - radius * radius, 0.0))
-    den = ac * ac - radius * radius
-    u0, u1 = (ac * lc - root) / den, (ac * lc + root) / den
     margin = 1e-7 * (1.0 + u0 * u0 + u1 * u1 + s0 * s0 + s1 * s1)
     return not (u1 < _min(s0, s1) - margin or u0 > _max(s0, s1) + margin)
 
@@ -480,23 +483,38 @@ def _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame):
 
 
 @_borrow
-def _runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, hi):
+def _runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, hi, bodies):
     """Occlusion and columns (fast.runs, scanline.visible_pieces / piece_columns) of the
-    view's segments: append the visible runs to ``ri``; return their number (-1: full)."""
+    view's segments: append the visible runs to ``ri``; return their number (-1: full).
+    ``bodies`` ``(N, 6)`` takes each possible occluder's ``_body_bounds``, computed once
+    for all segments."""
     res, focal, half, radius = prm[P_RES], prm[P_FOCAL], prm[P_HALF], prm[P_ROBOT_R]
     ox, oy, rx, ry = frame[0], frame[1], frame[3], frame[4]
     fx, fy = -ry, rx
+    for t in range(n_occ):
+        cx, cy = trial_xy[occ[t], 0] - ox, trial_xy[occ[t], 1] - oy
+        bodies[t, 0], bodies[t, 1] = cx, cy
+        bodies[t, 2], bodies[t, 3], bodies[t, 4], bodies[t, 5] = _body_bounds(
+            cx, cy, radius, fx, fy, rx, ry)
     r = 0
     for s in range(n_seg):
         owner = si[s, 2]
+        q0x, q0y, qwx, qwy = sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9]
+        e0x, e0y = q0x + sf[s, 0] * qwx, q0y + sf[s, 0] * qwy
+        e1x, e1y = q0x + sf[s, 1] * qwx, q0y + sf[s, 1] * qwy
+        far = math.sqrt(_max(e0x * e0x + e0y * e0y, e1x * e1x + e1y * e1y))
+        a0, a1 = e0x * fx + e0y * fy, e1x * fx + e1y * fy
+        ahead = a0 > 0 and a1 > 0
+        s0 = (e0x * rx + e0y * ry) / a0 if ahead else 0.0
+        s1 = (e1x * rx + e1y * ry) / a1 if ahead else 0.0
         a = 0
         for t in range(n_occ):
             k = occ[t]
-            if k == own or k == owner:
+            if k == own or k == owner or not _may_hide(
+                    bodies[t, 2], bodies[t, 3], bodies[t, 4], bodies[t, 5], radius, far, ahead,
+                    s0, s1):
                 continue
-            cx, cy = trial_xy[k, 0] - ox, trial_xy[k, 1] - oy
-            if not _may_hide(sf, s, cx, cy, radius, fx, fy, rx, ry):
-                continue
+            cx, cy = bodies[t, 0], bodies[t, 1]
             l_, h_ = _shadow_interval(sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9], cx, cy, radius)
             # insert by lo, after equal ones (numpy's argsort is stable on short rows)
             i = a
@@ -788,7 +806,7 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, w
 @_borrow
 def _view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids, bufs, out):
     """One view's blobs; returns False when a buffer was too small (caller grows them)."""
-    sf, si, ri, cand_d, cand_r, lo, hi, work, fwork, row_runs, weights = bufs
+    sf, si, ri, cand_d, cand_r, lo, hi, work, fwork, row_runs, weights, bodies = bufs
     d_start, d_index, r_start, r_index, half, d_cells, r_cells = grids
     robots = poses.shape[1]
     b, n = v // robots, v % robots
@@ -825,7 +843,7 @@ def _view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids, 
             m = _robot_segments(sf, si, m, prm, rows, parts, b, k, poses, normals, frame)
             if m < 0:
                 return False
-    r = _runs(sf, si, m, ri, prm, n, cand_r, n_r, poses[b], frame, lo, hi)
+    r = _runs(sf, si, m, ri, prm, n, cand_r, n_r, poses[b], frame, lo, hi, bodies)
     if r < 0:
         return False
     _blobs(ri, r, prm, angles, disks.shape[1], b, n, out, work, fwork, row_runs, weights)
@@ -837,7 +855,7 @@ def _buffers(segments, runs, disks, robots, res):
             np.empty((runs, _RUN_I), np.int64), np.empty(disks, np.int64),
             np.empty(robots, np.int64), np.empty(robots + 1), np.empty(robots + 1),
             np.empty((9, runs + 1), np.int64), np.empty((9, max(2 * runs, 4))),
-            np.empty((2, res + 1), np.int64), np.zeros(disks + robots))
+            np.empty((2, res + 1), np.int64), np.zeros(disks + robots), np.empty((robots, 6)))
 
 
 _buffers_jit = _jit(_buffers)
