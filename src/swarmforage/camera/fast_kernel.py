@@ -302,10 +302,10 @@ def _candidates(out, b, xy, start, index, cells, half, ox, oy, fx, fy, rx, ry, e
     return n
 
 
-@_borrow
-def _disk_segments(sf, si, m, prm, rows, d, item_colour, dx, dy, ox, oy, fx, fy, rx, ry):
-    """scanline.floor_disk_rows for one disk in one view: append its row segments to
-    ``sf``/``si`` from row ``m``; return the new count (-1: out of room)."""
+@_jit
+def _disk_rows(prm, dx, dy, ox, oy, fx, fy, rx, ry):
+    """The image rows a floor disk at ``(dx, dy)`` may cover in one view, ``(first, last)``
+    (empty when first > last), and its forward and lateral distance from the camera."""
     res, focal, half = prm[P_RES], prm[P_FOCAL], prm[P_HALF]
     ct, st = prm[P_CT], prm[P_ST]
     radius = prm[P_DISK_R]
@@ -316,26 +316,42 @@ def _disk_segments(sf, si, m, prm, rows, d, item_colour, dx, dy, ox, oy, fx, fy,
     s_lo = _max(s0 - radius, (prm[P_NEAR] + dz * st) / ct)
     s_hi = _min(s0 + radius, (prm[P_FAR] + dz * st) / ct)
     if not (s_lo < s_hi and dz < 0):
-        return m
+        return 1, 0, s0, lat0
     dep_lo = s_lo * ct - dz * st
     dep_hi = s_hi * ct - dz * st
     first, last = _pixel_span(half + focal * (s_lo * st + dz * ct) / dep_lo,
                               half + focal * (s_hi * st + dz * ct) / dep_hi, res)
     if first > last or not abs(lat0) - radius <= prm[P_TAN_HALF] * dep_hi:
-        return m
-    for j in range(first, last + 1):
-        t, s_row = rows[1, j], rows[2, j]
-        half_chord2 = prm[P_DISK_R2] - (s_row - s0) * (s_row - s0)
-        if not (half_chord2 > 0 and t > 0):
-            continue
-        if m == sf.shape[0]:
-            return -1
-        half_chord = math.sqrt(half_chord2)
-        sf[m, 0], sf[m, 1] = lat0 - half_chord, lat0 + half_chord
-        sf[m, 2], sf[m, 3], sf[m, 4], sf[m, 5] = 0.0, 1.0, t, 0.0
-        sf[m, 6], sf[m, 7], sf[m, 8], sf[m, 9] = s_row * fx, s_row * fy, rx, ry
-        si[m, 0], si[m, 1], si[m, 2], si[m, 3] = j, d, -1, item_colour
-        m += 1
+        return 1, 0, s0, lat0
+    return first, last, s0, lat0
+
+
+@_borrow
+def _disk_segments(sf, si, prm, rows, cand, n_cand, disks, collected, b, ox, oy, fx, fy,
+                   rx, ry):
+    """scanline.floor_disk_rows for the candidate disks ``cand[:n_cand]`` of trial ``b``
+    in one view: their row segments into ``sf``/``si``; return their number (-1: out of
+    room). One call for all disks: a call per disk, with its array arguments, cost as
+    much as the disk."""
+    m = 0
+    for a in range(n_cand):
+        d = cand[a]
+        colour = 1 if collected[b, d] else 2  # COLOUR_RED, COLOUR_GREEN
+        first, last, s0, lat0 = _disk_rows(prm, disks[b, d, 0], disks[b, d, 1], ox, oy, fx,
+                                           fy, rx, ry)
+        for j in range(first, last + 1):
+            t, s_row = rows[1, j], rows[2, j]
+            half_chord2 = prm[P_DISK_R2] - (s_row - s0) * (s_row - s0)
+            if not (half_chord2 > 0 and t > 0):
+                continue
+            if m == sf.shape[0]:
+                return -1
+            half_chord = math.sqrt(half_chord2)
+            sf[m, 0], sf[m, 1] = lat0 - half_chord, lat0 + half_chord
+            sf[m, 2], sf[m, 3], sf[m, 4], sf[m, 5] = 0.0, 1.0, t, 0.0
+            sf[m, 6], sf[m, 7], sf[m, 8], sf[m, 9] = s_row * fx, s_row * fy, rx, ry
+            si[m, 0], si[m, 1], si[m, 2], si[m, 3] = j, d, -1, colour
+            m += 1
     return m
 
 
@@ -582,43 +598,18 @@ def _union(parent, a, b):
 
 
 @_borrow
-def _areas(px, py, m, table, rows, area, box):
-    """Bounding boxes of the points ``px, py[:m]`` rotated by the 4 angles whose
-    ``(cos, sin)`` are ``table[rows[k]]``: areas into ``area``, extents into ``box``
-    ``(4, 4)`` (x0, x1, y0, y1); one pass over the points, the 4 angles side by side."""
-    c0, s0, c1, s1 = table[rows[0], 0], table[rows[0], 1], table[rows[1], 0], table[rows[1], 1]
-    c2, s2, c3, s3 = table[rows[2], 0], table[rows[2], 1], table[rows[3], 0], table[rows[3], 1]
-    a0 = a1 = a2 = a3 = b0 = b1 = b2 = b3 = _INF  # minima of x and y per angle
-    e0 = e1 = e2 = e3 = f0 = f1 = f2 = f3 = -_INF  # maxima
-    for q in range(m):
-        x_, y_ = px[q], py[q]
-        x, y = x_ * c0 - y_ * s0, x_ * s0 + y_ * c0
-        a0, e0, b0, f0 = _min(a0, x), _max(e0, x), _min(b0, y), _max(f0, y)
-        x, y = x_ * c1 - y_ * s1, x_ * s1 + y_ * c1
-        a1, e1, b1, f1 = _min(a1, x), _max(e1, x), _min(b1, y), _max(f1, y)
-        x, y = x_ * c2 - y_ * s2, x_ * s2 + y_ * c2
-        a2, e2, b2, f2 = _min(a2, x), _max(e2, x), _min(b2, y), _max(f2, y)
-        x, y = x_ * c3 - y_ * s3, x_ * s3 + y_ * c3
-        a3, e3, b3, f3 = _min(a3, x), _max(e3, x), _min(b3, y), _max(f3, y)
-    box[0, 0], box[0, 1], box[0, 2], box[0, 3] = a0, e0, b0, f0
-    box[1, 0], box[1, 1], box[1, 2], box[1, 3] = a1, e1, b1, f1
-    box[2, 0], box[2, 1], box[2, 2], box[2, 3] = a2, e2, b2, f2
-    box[3, 0], box[3, 1], box[3, 2], box[3, 3] = a3, e3, b3, f3
-    for k in range(4):
-        area[k] = (box[k, 1] - box[k, 0]) * (box[k, 3] - box[k, 2])
-
-
-@_borrow
-def _rectangle_search(px, py, m, table, rows, area, box):
+def _rectangle_search(px, py, m, table):
     """vrep_blob.rectangle_search for one blob's run end points ``px, py[:m]``:
     orientation, cx, cy, w, h [px].
 
     ``table`` ``(500, 5)``: every angle the search can try, row ``((k * 5 + o1) * 5 + o2)
     * 5 + o3`` for coarse angle ``k`` and refinements ``o`` (0 = stayed, 1-4 = offset -2,
     -1, +1, +2), as ``(cos, sin, cos(-a), sin(-a), a)`` computed by numpy with the search's
-    own arithmetic (``angle_table``), so no sine is evaluated here. Candidates of a stage
-    are measured together; the first strictly smaller area wins, as in V-REP; the winner's
-    box is kept, as the final re-measurement would give the same numbers."""
+    own arithmetic (``angle_table``), so no sine is evaluated here. The 4 candidates of a
+    stage (the coarse angles, then the best so far plus 1-4 offsets) are measured in one
+    pass over the points, side by side; the first strictly smaller area wins, as in
+    V-REP; the winner's box is kept, as the final re-measurement would give the same
+    numbers."""
     x0, x1, y0, y1 = _INF, -_INF, _INF, -_INF
     for q in range(m):
         x0, x1 = _min(x0, px[q]), _max(x1, px[q])
@@ -627,25 +618,39 @@ def _rectangle_search(px, py, m, table, rows, area, box):
     cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
     angle = 0.0
     if w > 0 and h > 0:
-        for k in range(4):
-            rows[k] = k * 125
-        _areas(px, py, m, table, rows, area, box)
         best, best_s = 0, _INF
         bx0, bx1, by0, by1 = 0.0, 0.0, 0.0, 0.0
-        for k in range(4):
-            if area[k] < best_s:
-                best, best_s = rows[k], area[k]
-                bx0, bx1, by0, by1 = box[k, 0], box[k, 1], box[k, 2], box[k, 3]
-        scale = 25
-        for _ in range(3):
-            for o in range(4):
-                rows[o] = best + (o + 1) * scale
-            _areas(px, py, m, table, rows, area, box)
+        scale = 125
+        for stage in range(4):
+            r0 = best if stage == 0 else best + scale
+            r1, r2, r3 = r0 + scale, r0 + 2 * scale, r0 + 3 * scale
+            c0, s0, c1, s1 = table[r0, 0], table[r0, 1], table[r1, 0], table[r1, 1]
+            c2, s2, c3, s3 = table[r2, 0], table[r2, 1], table[r3, 0], table[r3, 1]
+            a0 = a1 = a2 = a3 = b0 = b1 = b2 = b3 = _INF  # minima of x and y per angle
+            e0 = e1 = e2 = e3 = f0 = f1 = f2 = f3 = -_INF  # maxima
+            for q in range(m):
+                x_, y_ = px[q], py[q]
+                x, y = x_ * c0 - y_ * s0, x_ * s0 + y_ * c0
+                a0, e0, b0, f0 = _min(a0, x), _max(e0, x), _min(b0, y), _max(f0, y)
+                x, y = x_ * c1 - y_ * s1, x_ * s1 + y_ * c1
+                a1, e1, b1, f1 = _min(a1, x), _max(e1, x), _min(b1, y), _max(f1, y)
+                x, y = x_ * c2 - y_ * s2, x_ * s2 + y_ * c2
+                a2, e2, b2, f2 = _min(a2, x), _max(e2, x), _min(b2, y), _max(f2, y)
+                x, y = x_ * c3 - y_ * s3, x_ * s3 + y_ * c3
+                a3, e3, b3, f3 = _min(a3, x), _max(e3, x), _min(b3, y), _max(f3, y)
             moved = best
-            for o in range(4):
-                if area[o] < best_s:
-                    moved, best_s = rows[o], area[o]
-                    bx0, bx1, by0, by1 = box[o, 0], box[o, 1], box[o, 2], box[o, 3]
+            area = (e0 - a0) * (f0 - b0)
+            if area < best_s:
+                moved, best_s, bx0, bx1, by0, by1 = r0, area, a0, e0, b0, f0
+            area = (e1 - a1) * (f1 - b1)
+            if area < best_s:
+                moved, best_s, bx0, bx1, by0, by1 = r1, area, a1, e1, b1, f1
+            area = (e2 - a2) * (f2 - b2)
+            if area < best_s:
+                moved, best_s, bx0, bx1, by0, by1 = r2, area, a2, e2, b2, f2
+            area = (e3 - a3) * (f3 - b3)
+            if area < best_s:
+                moved, best_s, bx0, bx1, by0, by1 = r3, area, a3, e3, b3, f3
             best = moved
             scale //= 5
         mx, my = (bx0 + bx1) / 2, (by0 + by1) / 2
@@ -693,7 +698,6 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, w
                                           work[2, :n_runs], work[3, :n_runs], work[4, :n_runs])
     start, fill, rank = work[5], work[6], work[7]
     size, px, py = fwork[0], fwork[1], fwork[2]
-    picks, area, box = work[8, :4], fwork[3, :4], fwork[5:9, :4]
     for i in range(n_runs):
         key[i] = ri[i, 0] * (ires + 2) + ri[i, 1]
         parent[i] = i
@@ -759,7 +763,7 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, w
             run = order[mem[a]]
             px[a], px[m + a] = float(ri[run, 1]), float(ri[run, 2])
             py[a] = py[m + a] = float(ri[run, 0])
-        orient, cx, cy, w, h = _rectangle_search(px, py, 2 * m, angles, picks, area, box)
+        orient, cx, cy, w, h = _rectangle_search(px, py, 2 * m, angles)
         # colour of the pixel the script reads: the last run at or left of it in its row
         pi = int(_min(_max(np.trunc(cx), 0.0), res - 1.0))
         pj = int(_min(_max(np.trunc(cy), 0.0), res - 1.0))
@@ -822,14 +826,10 @@ def _view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids, 
                       oy, c, s, s, -c, prm[P_DISK_R], prm[P_FLOOR_RANGE], tan_w)
     if n_d < 0:
         return False
-    m = 0
-    for a in range(n_d):
-        d = cand_d[a]
-        colour = 1 if collected[b, d] else 2  # COLOUR_RED, COLOUR_GREEN
-        m = _disk_segments(sf, si, m, prm, rows, d, colour, disks[b, d, 0], disks[b, d, 1],
-                           ox, oy, c, s, s, -c)
-        if m < 0:
-            return False
+    m = _disk_segments(sf, si, prm, rows, cand_d, n_d, disks, collected, b, ox, oy, c, s, s,
+                       -c)
+    if m < 0:
+        return False
     n_r = 0
     if robots > 1:
         n_r = _candidates(cand_r, b, poses, r_start, r_index, r_cells, half,
@@ -854,7 +854,7 @@ def _buffers(segments, runs, disks, robots, res):
     return (np.empty((segments, _SEG_F)), np.empty((segments, _SEG_I), np.int64),
             np.empty((runs, _RUN_I), np.int64), np.empty(disks, np.int64),
             np.empty(robots, np.int64), np.empty(robots + 1), np.empty(robots + 1),
-            np.empty((9, runs + 1), np.int64), np.empty((9, max(2 * runs, 4))),
+            np.empty((8, runs + 1), np.int64), np.empty((3, 2 * runs)),
             np.empty((2, res + 1), np.int64), np.zeros(disks + robots), np.empty((robots, 6)))
 
 
