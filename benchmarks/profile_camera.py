@@ -20,8 +20,7 @@ import time
 import numpy as np
 
 from swarmforage import Simulation
-from swarmforage.camera import CameraScene, FastCamera
-from swarmforage.camera import fast_kernel
+from swarmforage.camera import CameraScene, FastCamera, fast_kernel
 from swarmforage.camera.scenes import random_scene
 from swarmforage.camera.vrep_blob import COARSE_STEP
 

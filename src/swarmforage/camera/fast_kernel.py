@@ -23,6 +23,11 @@ far plane; robot parts: the far plane). Both lists come from a per-trial uniform
 a view's work does not grow with the number of robots or disks in the arena. The numpy
 path applies the same tests later (per disk, per part, per pixel), so culling changes no
 result.
+
+And keeping numba's overheads out of the inner loops: the per-view functions are compiled
+without reference counting (``_borrow``), and per-item work (parts, disks, rectangle
+stages, occluder pre-tests) runs in loops inside one call rather than in a call per item,
+as a call passes every array argument as a struct of several words.
 """
 
 from __future__ import annotations
@@ -402,7 +407,8 @@ def _robot_segments(sf, si, m, prm, rows, parts, b, k, poses, normals, frame):
         tx, ty = rx_ + body_radius * nx, ry_ + body_radius * ny
         if not (ox - tx) * nx + (oy - ty) * ny > 0:
             continue
-        cx, cy, cz = (tx - ox) + parts[p, 1] * -ny, (ty - oy) + parts[p, 1] * nx, (0.0 - oz) + parts[p, 2]
+        m1 = parts[p, 1]  # the part's centre, relative to the camera
+        cx, cy, cz = (tx - ox) + m1 * -ny, (ty - oy) + m1 * nx, (0.0 - oz) + parts[p, 2]
         hl, hw = parts[p, 5], parts[p, 6]
         if _part_misses(_dot3(cx, cy, cz, frame[3], frame[4], frame[5]),
                         _dot3(cx, cy, cz, frame[6], frame[7], frame[8]),
@@ -419,8 +425,7 @@ def _robot_segments(sf, si, m, prm, rows, parts, b, k, poses, normals, frame):
 @_borrow
 def _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame):
     """scanline.part_rows for part ``p`` of robot ``k`` (facing the camera) of trial ``b``
-    in one view: append its row segments. (Indices, not slices, are passed: a slice costs
-    two atomic reference counts, which showed in the profile.)"""
+    in one view: append its row segments."""
     res, focal, half, near, far = (prm[P_RES], prm[P_FOCAL], prm[P_HALF], prm[P_NEAR],
                                    prm[P_FAR])
     body_radius = prm[P_ROBOT_R]
