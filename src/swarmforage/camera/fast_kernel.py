@@ -23,6 +23,11 @@ far plane; robot parts: the far plane). Both lists come from a per-trial uniform
 a view's work does not grow with the number of robots or disks in the arena. The numpy
 path applies the same tests later (per disk, per part, per pixel), so culling changes no
 result.
+
+And keeping numba's overheads out of the inner loops: the per-view functions are compiled
+without reference counting (``_borrow``), and per-item work (parts, disks, rectangle
+stages, occluder pre-tests) runs in loops inside one call rather than in a call per item,
+as a call passes every array argument as a struct of several words.
 """
 
 from __future__ import annotations
@@ -53,6 +58,15 @@ _SEG_I = 4   # row, item, owner, colour
 _RUN_I = 5   # row, c0, c1, item, colour
 
 _jit = nb.njit(cache=True, error_model="numpy", fastmath=False)
+#: The per-view functions only borrow arrays from their callers; they are compiled
+#: without numba's reference counting (``_nrt=False``). With it, numba increments and
+#: decrements every array argument and view and relies on a pruning pass to remove the
+#: pairs, which fails in functions of this size and shape: dozens of atomic calls per
+#: view were left in ``_view``, ``_blobs``, ``_runs``, ``_candidates`` and
+#: ``_rectangle_search``, about a quarter of a view's cost. They must allocate nothing
+#: (numba refuses to compile an allocation without it, e.g. a slice copy between two
+#: rows of one array, which may overlap).
+_borrow = nb.njit(cache=True, error_model="numpy", fastmath=False, _nrt=False)
 
 
 @_jit
@@ -168,8 +182,22 @@ def _shadow_interval(q0x, q0y, qwx, qwy, cx, cy, radius):
 
 
 @_jit
-def _may_hide(sf, s, cx, cy, radius, fx, fy, rx, ry):
-    """Can the body at ``(cx, cy)`` (relative to the camera) hide part of segment ``s``?
+def _body_bounds(cx, cy, radius, fx, fy, rx, ry):
+    """The body half of ``_may_hide``, once per view and body at ``(cx, cy)`` (relative
+    to the camera): its nearest distance, its forward distance and the slopes
+    ``lateral / forward`` of its two tangent rays."""
+    d2 = cx * cx + cy * cy
+    ac, lc = cx * fx + cy * fy, cx * rx + cy * ry
+    root = radius * math.sqrt(_max(d2 - radius * radius, 0.0))
+    den = ac * ac - radius * radius
+    return math.sqrt(d2) - radius, ac, (ac * lc - root) / den, (ac * lc + root) / den
+
+
+@_jit
+def _may_hide(near_c, ac, u0, u1, radius, far, ahead, s0, s1):
+    """Can a body (``_body_bounds``: nearest distance, forward distance, tangent slopes)
+    hide part of a segment (its ends' farthest distance, whether both are ahead of the
+    camera, their slopes)?
 
     A conservative test, looser than ``fast._may_occlude`` (never false where that is
     true), without its arc functions: the body must be nearer than the segment's farther
@@ -177,21 +205,10 @@ def _may_hide(sf, s, cx, cy, radius, fx, fy, rx, ry):
     forward`` of the body's tangent rays must overlap those of the ends. A body it keeps
     needlessly gets an exact shadow interval that misses the segment: no piece changes.
     """
-    q0x, q0y, qwx, qwy = sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9]
-    e0x, e0y = q0x + sf[s, 0] * qwx, q0y + sf[s, 0] * qwy
-    e1x, e1y = q0x + sf[s, 1] * qwx, q0y + sf[s, 1] * qwy
-    far = math.sqrt(_max(e0x * e0x + e0y * e0y, e1x * e1x + e1y * e1y))
-    d2 = cx * cx + cy * cy
-    if math.sqrt(d2) - radius >= far * (1 + 1e-9) + 1e-12:
+    if near_c >= far * (1 + 1e-9) + 1e-12:
         return False
-    a0, a1, ac = e0x * fx + e0y * fy, e1x * fx + e1y * fy, cx * fx + cy * fy
-    if not (a0 > 0 and a1 > 0 and ac > 1.001 * radius):
+    if not (ahead and ac > 1.001 * radius):
         return True
-    l0, l1, lc = e0x * rx + e0y * ry, e1x * rx + e1y * ry, cx * rx + cy * ry
-    s0, s1 = l0 / a0, l1 / a1
-    root = radius * math.sqrt(_max(d2 - radius * radius, 0.0))
-    den = ac * ac - radius * radius
-    u0, u1 = (ac * lc - root) / den, (ac * lc + root) / den
     margin = 1e-7 * (1.0 + u0 * u0 + u1 * u1 + s0 * s0 + s1 * s1)
     return not (u1 < _min(s0, s1) - margin or u0 > _max(s0, s1) + margin)
 
@@ -244,12 +261,13 @@ def _build_grid(xy, half, cells):
     return count, index
 
 
-@_jit
+@_borrow
 def _candidates(out, b, xy, start, index, cells, half, ox, oy, fx, fy, rx, ry, extent,
                 rng, tan_w):
     """Fill ``out`` with the (ascending) indices of the points of trial ``b`` whose circles
     of radius ``extent`` may meet the view's field-of-view wedge within ``rng``; return
-    their number (``-1`` if ``out`` is too small)."""
+    their number (``-1`` if ``out`` may be too small: it needs room for every point of a
+    visited cell, as every point is written before it is tested)."""
     size = 2.0 * half / cells
     reach = rng + extent
     if tan_w < _INF:  # bounding box of the sector: apex, arc ends, arc's axis extremes
@@ -268,33 +286,31 @@ def _candidates(out, b, xy, start, index, cells, half, ox, oy, fx, fy, rx, ry, e
     gy0 = min(max(int((y0 + half) / size), 0), cells - 1)
     gy1 = min(max(int((y1 + half) / size), 0), cells - 1)
     slack = extent * math.sqrt(1.0 + tan_w * tan_w)
+    narrow = tan_w < _INF
     n = 0
     for gy in range(gy0, gy1 + 1):
         for gx in range(gx0, gx1 + 1):
             c = (b * cells + gy) * cells + gx
+            if n + start[c + 1] - start[c] > out.shape[0]:
+                return -1
             for j in range(start[c], start[c + 1]):
+                # without branches: about half the points fail, unpredictably
                 i = index[j]
                 dx, dy = xy[b, i, 0] - ox, xy[b, i, 1] - oy
-                if dx * dx + dy * dy > reach * reach:
-                    continue
                 along = dx * fx + dy * fy
-                if along < -extent:
-                    continue
-                if tan_w < _INF and abs(dx * rx + dy * ry) - tan_w * along > slack:
-                    continue
-                if n == out.shape[0]:
-                    return -1
+                drop = ((dx * dx + dy * dy > reach * reach) | (along < -extent)
+                        | (narrow & (abs(dx * rx + dy * ry) - tan_w * along > slack)))
                 out[n] = i
-                n += 1
+                n += not drop
     if gx1 > gx0 or gy1 > gy0:  # several cells: restore index order
         sort_ascending(out, n)
     return n
 
 
 @_jit
-def _disk_segments(sf, si, m, prm, rows, d, item_colour, dx, dy, ox, oy, fx, fy, rx, ry):
-    """scanline.floor_disk_rows for one disk in one view: append its row segments to
-    ``sf``/``si`` from row ``m``; return the new count (-1: out of room)."""
+def _disk_rows(prm, dx, dy, ox, oy, fx, fy, rx, ry):
+    """The image rows a floor disk at ``(dx, dy)`` may cover in one view, ``(first, last)``
+    (empty when first > last), and its forward and lateral distance from the camera."""
     res, focal, half = prm[P_RES], prm[P_FOCAL], prm[P_HALF]
     ct, st = prm[P_CT], prm[P_ST]
     radius = prm[P_DISK_R]
@@ -305,35 +321,111 @@ def _disk_segments(sf, si, m, prm, rows, d, item_colour, dx, dy, ox, oy, fx, fy,
     s_lo = _max(s0 - radius, (prm[P_NEAR] + dz * st) / ct)
     s_hi = _min(s0 + radius, (prm[P_FAR] + dz * st) / ct)
     if not (s_lo < s_hi and dz < 0):
-        return m
+        return 1, 0, s0, lat0
     dep_lo = s_lo * ct - dz * st
     dep_hi = s_hi * ct - dz * st
     first, last = _pixel_span(half + focal * (s_lo * st + dz * ct) / dep_lo,
                               half + focal * (s_hi * st + dz * ct) / dep_hi, res)
     if first > last or not abs(lat0) - radius <= prm[P_TAN_HALF] * dep_hi:
-        return m
-    for j in range(first, last + 1):
-        t, s_row = rows[1, j], rows[2, j]
-        half_chord2 = prm[P_DISK_R2] - (s_row - s0) * (s_row - s0)
-        if not (half_chord2 > 0 and t > 0):
-            continue
-        if m == sf.shape[0]:
-            return -1
-        half_chord = math.sqrt(half_chord2)
-        sf[m, 0], sf[m, 1] = lat0 - half_chord, lat0 + half_chord
-        sf[m, 2], sf[m, 3], sf[m, 4], sf[m, 5] = 0.0, 1.0, t, 0.0
-        sf[m, 6], sf[m, 7], sf[m, 8], sf[m, 9] = s_row * fx, s_row * fy, rx, ry
-        si[m, 0], si[m, 1], si[m, 2], si[m, 3] = j, d, -1, item_colour
-        m += 1
+        return 1, 0, s0, lat0
+    return first, last, s0, lat0
+
+
+@_borrow
+def _disk_segments(sf, si, prm, rows, cand, n_cand, disks, collected, b, ox, oy, fx, fy,
+                   rx, ry):
+    """scanline.floor_disk_rows for the candidate disks ``cand[:n_cand]`` of trial ``b``
+    in one view: their row segments into ``sf``/``si``; return their number (-1: out of
+    room). One call for all disks: a call per disk, with its array arguments, cost as
+    much as the disk."""
+    m = 0
+    for a in range(n_cand):
+        d = cand[a]
+        colour = 1 if collected[b, d] else 2  # COLOUR_RED, COLOUR_GREEN
+        first, last, s0, lat0 = _disk_rows(prm, disks[b, d, 0], disks[b, d, 1], ox, oy, fx,
+                                           fy, rx, ry)
+        for j in range(first, last + 1):
+            t, s_row = rows[1, j], rows[2, j]
+            half_chord2 = prm[P_DISK_R2] - (s_row - s0) * (s_row - s0)
+            if not (half_chord2 > 0 and t > 0):
+                continue
+            if m == sf.shape[0]:
+                return -1
+            half_chord = math.sqrt(half_chord2)
+            sf[m, 0], sf[m, 1] = lat0 - half_chord, lat0 + half_chord
+            sf[m, 2], sf[m, 3], sf[m, 4], sf[m, 5] = 0.0, 1.0, t, 0.0
+            sf[m, 6], sf[m, 7], sf[m, 8], sf[m, 9] = s_row * fx, s_row * fy, rx, ry
+            si[m, 0], si[m, 1], si[m, 2], si[m, 3] = j, d, -1, colour
+            m += 1
     return m
 
 
 @_jit
-def _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame):
-    """scanline.part_rows for part ``p`` of robot ``k`` of trial ``b`` in one view
+def _part_misses(xc, yc, zc, radius, near, far, focal, half, res):
+    """Does a part of centre ``(xc, yc, zc)`` (camera coordinates) and half diagonal
+    ``radius`` provably cover no pixel centre? Then ``_part_segments`` would find no row
+    or no column of pixel centres between its projected corners, or every corner beyond
+    the far plane: it can skip projecting them.
+
+    Every corner lies within ``radius`` of the centre (a slightly larger ``r``, for the
+    rounding of the corners' coordinates): its depth ``y >= yc - r``, and when that is in
+    front of the near plane (the corners' projections are then the ones used),
+    ``|x / y - xc / yc| <= r (yc + |xc|) / (yc (yc - r))``, likewise for ``z``. The
+    projections of the corners lie within these bounds, widened by 1e-6 px for rounding
+    (their errors are ~1e-12 px); a span of pixel centres empty for the wider interval
+    is empty for the narrower one."""
+    r = radius * (1.0 + 1e-9) + 1e-12
+    nearest = yc - r
+    if nearest > far * (1.0 + 1e-9):
+        return True
+    if not nearest > near * (1.0 + 1e-9) + 1e-12:
+        return False
+    inv = focal / yc
+    scale = inv * r / nearest * (1.0 + 1e-9)
+    du = scale * (yc + abs(xc)) + 1e-6
+    dw = scale * (yc + abs(zc)) + 1e-6
+    u = half + inv * xc
+    w = half + inv * zc
+    first, last = _pixel_span(w - dw, w + dw, res)
+    c_first, c_last = _pixel_span(u - du, u + du, res)
+    return first > last or c_first > c_last
+
+
+@_borrow
+def _robot_segments(sf, si, m, prm, rows, parts, b, k, poses, normals, frame):
+    """scanline.part_rows for every part of robot ``k`` of trial ``b`` in one view
     (``frame``: origin, right, axis, up as 12 floats; ``normals``: cos and sin of every
-    part's azimuth in the world): append its row segments. (Indices, not slices, are
-    passed: a slice costs two atomic reference counts, which showed in the profile.)"""
+    part's azimuth in the world): append their row segments from row ``m``; return the
+    new count (-1: out of room). Parts facing away or covering no pixel centre
+    (``_part_misses``) are dropped here, before the call that projects the others: a
+    call with this many array arguments costs more than the tests."""
+    body_radius = prm[P_ROBOT_R]
+    ox, oy, oz = frame[0], frame[1], frame[2]
+    rx_, ry_ = poses[b, k, 0], poses[b, k, 1]
+    for p in range(parts.shape[0]):
+        nx, ny = normals[b, k, p, 0], normals[b, k, p, 1]
+        tx, ty = rx_ + body_radius * nx, ry_ + body_radius * ny
+        if not (ox - tx) * nx + (oy - ty) * ny > 0:
+            continue
+        m1 = parts[p, 1]  # the part's centre, relative to the camera
+        cx, cy, cz = (tx - ox) + m1 * -ny, (ty - oy) + m1 * nx, (0.0 - oz) + parts[p, 2]
+        hl, hw = parts[p, 5], parts[p, 6]
+        if _part_misses(_dot3(cx, cy, cz, frame[3], frame[4], frame[5]),
+                        _dot3(cx, cy, cz, frame[6], frame[7], frame[8]),
+                        _dot3(cx, cy, cz, frame[9], frame[10], frame[11]),
+                        math.sqrt(hl * hl + hw * hw), prm[P_NEAR], prm[P_FAR], prm[P_FOCAL],
+                        prm[P_HALF], prm[P_RES]):
+            continue
+        m = _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame)
+        if m < 0:
+            return -1
+    return m
+
+
+@_borrow
+def _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame):
+    """scanline.part_rows for part ``p`` of robot ``k`` (facing the camera) of trial ``b``
+    in one view: append its row segments."""
     res, focal, half, near, far = (prm[P_RES], prm[P_FOCAL], prm[P_HALF], prm[P_NEAR],
                                    prm[P_FAR])
     body_radius = prm[P_ROBOT_R]
@@ -344,8 +436,6 @@ def _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame):
     nx, ny = normals[b, k, p, 0], normals[b, k, p, 1]
     rx_, ry_ = poses[b, k, 0], poses[b, k, 1]
     tx, ty = rx_ + body_radius * nx, ry_ + body_radius * ny
-    if not (ox - tx) * nx + (oy - ty) * ny > 0:
-        return m
     tgx, tgy, tgz = -ny, nx, 0.0
     relx, rely, relz = tx - ox, ty - oy, 0.0 - oz
     m1, m2, ca, sa, hl, hw = parts[p, 1], parts[p, 2], parts[p, 3], parts[p, 4], parts[p, 5], parts[p, 6]
@@ -413,24 +503,39 @@ def _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame):
     return m
 
 
-@_jit
-def _runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, hi):
+@_borrow
+def _runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, hi, bodies):
     """Occlusion and columns (fast.runs, scanline.visible_pieces / piece_columns) of the
-    view's segments: append the visible runs to ``ri``; return their number (-1: full)."""
+    view's segments: append the visible runs to ``ri``; return their number (-1: full).
+    ``bodies`` ``(N, 6)`` takes each possible occluder's ``_body_bounds``, computed once
+    for all segments."""
     res, focal, half, radius = prm[P_RES], prm[P_FOCAL], prm[P_HALF], prm[P_ROBOT_R]
     ox, oy, rx, ry = frame[0], frame[1], frame[3], frame[4]
     fx, fy = -ry, rx
+    for t in range(n_occ):
+        cx, cy = trial_xy[occ[t], 0] - ox, trial_xy[occ[t], 1] - oy
+        bodies[t, 0], bodies[t, 1] = cx, cy
+        bodies[t, 2], bodies[t, 3], bodies[t, 4], bodies[t, 5] = _body_bounds(
+            cx, cy, radius, fx, fy, rx, ry)
     r = 0
     for s in range(n_seg):
         owner = si[s, 2]
+        q0x, q0y, qwx, qwy = sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9]
+        e0x, e0y = q0x + sf[s, 0] * qwx, q0y + sf[s, 0] * qwy
+        e1x, e1y = q0x + sf[s, 1] * qwx, q0y + sf[s, 1] * qwy
+        far = math.sqrt(_max(e0x * e0x + e0y * e0y, e1x * e1x + e1y * e1y))
+        a0, a1 = e0x * fx + e0y * fy, e1x * fx + e1y * fy
+        ahead = a0 > 0 and a1 > 0
+        s0 = (e0x * rx + e0y * ry) / a0 if ahead else 0.0
+        s1 = (e1x * rx + e1y * ry) / a1 if ahead else 0.0
         a = 0
         for t in range(n_occ):
             k = occ[t]
-            if k == own or k == owner:
+            if k == own or k == owner or not _may_hide(
+                    bodies[t, 2], bodies[t, 3], bodies[t, 4], bodies[t, 5], radius, far, ahead,
+                    s0, s1):
                 continue
-            cx, cy = trial_xy[k, 0] - ox, trial_xy[k, 1] - oy
-            if not _may_hide(sf, s, cx, cy, radius, fx, fy, rx, ry):
-                continue
+            cx, cy = bodies[t, 0], bodies[t, 1]
             l_, h_ = _shadow_interval(sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9], cx, cy, radius)
             # insert by lo, after equal ones (numpy's argsort is stable on short rows)
             i = a
@@ -466,7 +571,7 @@ def _runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, hi):
     return r
 
 
-@_jit
+@_borrow
 def _stable_order(key, order):
     """``order`` = the stable argsort of ``key`` (insertion sort: runs come mostly in
     order already, and there are few of them)."""
@@ -479,7 +584,7 @@ def _stable_order(key, order):
         order[k + 1] = i
 
 
-@_jit
+@_borrow
 def _find(parent, i):
     while parent[i] != i:
         parent[i] = parent[parent[i]]
@@ -487,7 +592,7 @@ def _find(parent, i):
     return i
 
 
-@_jit
+@_borrow
 def _union(parent, a, b):
     ra, rb = _find(parent, a), _find(parent, b)
     if ra != rb:
@@ -497,44 +602,19 @@ def _union(parent, a, b):
             parent[ra] = rb
 
 
-@_jit
-def _areas(px, py, m, table, rows, area, box):
-    """Bounding boxes of the points ``px, py[:m]`` rotated by the 4 angles whose
-    ``(cos, sin)`` are ``table[rows[k]]``: areas into ``area``, extents into ``box``
-    ``(4, 4)`` (x0, x1, y0, y1); one pass over the points, the 4 angles side by side."""
-    c0, s0, c1, s1 = table[rows[0], 0], table[rows[0], 1], table[rows[1], 0], table[rows[1], 1]
-    c2, s2, c3, s3 = table[rows[2], 0], table[rows[2], 1], table[rows[3], 0], table[rows[3], 1]
-    a0 = a1 = a2 = a3 = b0 = b1 = b2 = b3 = _INF  # minima of x and y per angle
-    e0 = e1 = e2 = e3 = f0 = f1 = f2 = f3 = -_INF  # maxima
-    for q in range(m):
-        x_, y_ = px[q], py[q]
-        x, y = x_ * c0 - y_ * s0, x_ * s0 + y_ * c0
-        a0, e0, b0, f0 = _min(a0, x), _max(e0, x), _min(b0, y), _max(f0, y)
-        x, y = x_ * c1 - y_ * s1, x_ * s1 + y_ * c1
-        a1, e1, b1, f1 = _min(a1, x), _max(e1, x), _min(b1, y), _max(f1, y)
-        x, y = x_ * c2 - y_ * s2, x_ * s2 + y_ * c2
-        a2, e2, b2, f2 = _min(a2, x), _max(e2, x), _min(b2, y), _max(f2, y)
-        x, y = x_ * c3 - y_ * s3, x_ * s3 + y_ * c3
-        a3, e3, b3, f3 = _min(a3, x), _max(e3, x), _min(b3, y), _max(f3, y)
-    box[0, 0], box[0, 1], box[0, 2], box[0, 3] = a0, e0, b0, f0
-    box[1, 0], box[1, 1], box[1, 2], box[1, 3] = a1, e1, b1, f1
-    box[2, 0], box[2, 1], box[2, 2], box[2, 3] = a2, e2, b2, f2
-    box[3, 0], box[3, 1], box[3, 2], box[3, 3] = a3, e3, b3, f3
-    for k in range(4):
-        area[k] = (box[k, 1] - box[k, 0]) * (box[k, 3] - box[k, 2])
-
-
-@_jit
-def _rectangle_search(px, py, m, table, rows, area, box):
+@_borrow
+def _rectangle_search(px, py, m, table):
     """vrep_blob.rectangle_search for one blob's run end points ``px, py[:m]``:
     orientation, cx, cy, w, h [px].
 
     ``table`` ``(500, 5)``: every angle the search can try, row ``((k * 5 + o1) * 5 + o2)
     * 5 + o3`` for coarse angle ``k`` and refinements ``o`` (0 = stayed, 1-4 = offset -2,
     -1, +1, +2), as ``(cos, sin, cos(-a), sin(-a), a)`` computed by numpy with the search's
-    own arithmetic (``angle_table``), so no sine is evaluated here. Candidates of a stage
-    are measured together; the first strictly smaller area wins, as in V-REP; the winner's
-    box is kept, as the final re-measurement would give the same numbers."""
+    own arithmetic (``angle_table``), so no sine is evaluated here. The 4 candidates of a
+    stage (the coarse angles, then the best so far plus 1-4 offsets) are measured in one
+    pass over the points, side by side; the first strictly smaller area wins, as in
+    V-REP; the winner's box is kept, as the final re-measurement would give the same
+    numbers."""
     x0, x1, y0, y1 = _INF, -_INF, _INF, -_INF
     for q in range(m):
         x0, x1 = _min(x0, px[q]), _max(x1, px[q])
@@ -543,25 +623,39 @@ def _rectangle_search(px, py, m, table, rows, area, box):
     cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
     angle = 0.0
     if w > 0 and h > 0:
-        for k in range(4):
-            rows[k] = k * 125
-        _areas(px, py, m, table, rows, area, box)
         best, best_s = 0, _INF
         bx0, bx1, by0, by1 = 0.0, 0.0, 0.0, 0.0
-        for k in range(4):
-            if area[k] < best_s:
-                best, best_s = rows[k], area[k]
-                bx0, bx1, by0, by1 = box[k, 0], box[k, 1], box[k, 2], box[k, 3]
-        scale = 25
-        for _ in range(3):
-            for o in range(4):
-                rows[o] = best + (o + 1) * scale
-            _areas(px, py, m, table, rows, area, box)
+        scale = 125
+        for stage in range(4):
+            r0 = best if stage == 0 else best + scale
+            r1, r2, r3 = r0 + scale, r0 + 2 * scale, r0 + 3 * scale
+            c0, s0, c1, s1 = table[r0, 0], table[r0, 1], table[r1, 0], table[r1, 1]
+            c2, s2, c3, s3 = table[r2, 0], table[r2, 1], table[r3, 0], table[r3, 1]
+            a0 = a1 = a2 = a3 = b0 = b1 = b2 = b3 = _INF  # minima of x and y per angle
+            e0 = e1 = e2 = e3 = f0 = f1 = f2 = f3 = -_INF  # maxima
+            for q in range(m):
+                x_, y_ = px[q], py[q]
+                x, y = x_ * c0 - y_ * s0, x_ * s0 + y_ * c0
+                a0, e0, b0, f0 = _min(a0, x), _max(e0, x), _min(b0, y), _max(f0, y)
+                x, y = x_ * c1 - y_ * s1, x_ * s1 + y_ * c1
+                a1, e1, b1, f1 = _min(a1, x), _max(e1, x), _min(b1, y), _max(f1, y)
+                x, y = x_ * c2 - y_ * s2, x_ * s2 + y_ * c2
+                a2, e2, b2, f2 = _min(a2, x), _max(e2, x), _min(b2, y), _max(f2, y)
+                x, y = x_ * c3 - y_ * s3, x_ * s3 + y_ * c3
+                a3, e3, b3, f3 = _min(a3, x), _max(e3, x), _min(b3, y), _max(f3, y)
             moved = best
-            for o in range(4):
-                if area[o] < best_s:
-                    moved, best_s = rows[o], area[o]
-                    bx0, bx1, by0, by1 = box[o, 0], box[o, 1], box[o, 2], box[o, 3]
+            area = (e0 - a0) * (f0 - b0)
+            if area < best_s:
+                moved, best_s, bx0, bx1, by0, by1 = r0, area, a0, e0, b0, f0
+            area = (e1 - a1) * (f1 - b1)
+            if area < best_s:
+                moved, best_s, bx0, bx1, by0, by1 = r1, area, a1, e1, b1, f1
+            area = (e2 - a2) * (f2 - b2)
+            if area < best_s:
+                moved, best_s, bx0, bx1, by0, by1 = r2, area, a2, e2, b2, f2
+            area = (e3 - a3) * (f3 - b3)
+            if area < best_s:
+                moved, best_s, bx0, bx1, by0, by1 = r3, area, a3, e3, b3, f3
             best = moved
             scale //= 5
         mx, my = (bx0 + bx1) / 2, (by0 + by1) / 2
@@ -595,7 +689,7 @@ def angle_table(coarse: float) -> np.ndarray:
     return out.reshape(500, 5)
 
 
-@_jit
+@_borrow
 def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, weights):
     """runs.blobs_from_runs + vrep_blob.pack_blobs for one view's runs ``ri[:n_runs]``:
     write its blobs, largest first, into the output slots of view (b, n)."""
@@ -609,7 +703,6 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, w
                                           work[2, :n_runs], work[3, :n_runs], work[4, :n_runs])
     start, fill, rank = work[5], work[6], work[7]
     size, px, py = fwork[0], fwork[1], fwork[2]
-    picks, area, box = work[8, :4], fwork[3, :4], fwork[5:9, :4]
     for i in range(n_runs):
         key[i] = ri[i, 0] * (ires + 2) + ri[i, 1]
         parent[i] = i
@@ -654,7 +747,8 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, w
         start[label[i] + 1] += 1
     for k in range(n_blobs):
         start[k + 1] += start[k]
-    fill[:n_blobs] = start[:n_blobs]
+    for k in range(n_blobs):  # (a slice copy between rows of one array would allocate)
+        fill[k] = start[k]
     for i in range(n_runs):
         members[fill[label[i]]] = i
         fill[label[i]] += 1
@@ -674,7 +768,7 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, w
             run = order[mem[a]]
             px[a], px[m + a] = float(ri[run, 1]), float(ri[run, 2])
             py[a] = py[m + a] = float(ri[run, 0])
-        orient, cx, cy, w, h = _rectangle_search(px, py, 2 * m, angles, picks, area, box)
+        orient, cx, cy, w, h = _rectangle_search(px, py, 2 * m, angles)
         # colour of the pixel the script reads: the last run at or left of it in its row
         pi = int(_min(_max(np.trunc(cx), 0.0), res - 1.0))
         pj = int(_min(_max(np.trunc(cy), 0.0), res - 1.0))
@@ -718,10 +812,10 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, w
         out_source[b, n, slot] = source
 
 
-@_jit
+@_borrow
 def _view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids, bufs, out):
     """One view's blobs; returns False when a buffer was too small (caller grows them)."""
-    sf, si, ri, cand_d, cand_r, lo, hi, work, fwork, row_runs, weights = bufs
+    sf, si, ri, cand_d, cand_r, lo, hi, work, fwork, row_runs, weights, bodies = bufs
     d_start, d_index, r_start, r_index, half, d_cells, r_cells = grids
     robots = poses.shape[1]
     b, n = v // robots, v % robots
@@ -737,14 +831,10 @@ def _view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids, 
                       oy, c, s, s, -c, prm[P_DISK_R], prm[P_FLOOR_RANGE], tan_w)
     if n_d < 0:
         return False
-    m = 0
-    for a in range(n_d):
-        d = cand_d[a]
-        colour = 1 if collected[b, d] else 2  # COLOUR_RED, COLOUR_GREEN
-        m = _disk_segments(sf, si, m, prm, rows, d, colour, disks[b, d, 0], disks[b, d, 1],
-                           ox, oy, c, s, s, -c)
-        if m < 0:
-            return False
+    m = _disk_segments(sf, si, prm, rows, cand_d, n_d, disks, collected, b, ox, oy, c, s, s,
+                       -c)
+    if m < 0:
+        return False
     n_r = 0
     if robots > 1:
         n_r = _candidates(cand_r, b, poses, r_start, r_index, r_cells, half,
@@ -755,12 +845,10 @@ def _view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids, 
             k = cand_r[a]
             if k == n:
                 continue
-            for p in range(parts.shape[0]):
-                m = _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals,
-                                   frame)
-                if m < 0:
-                    return False
-    r = _runs(sf, si, m, ri, prm, n, cand_r, n_r, poses[b], frame, lo, hi)
+            m = _robot_segments(sf, si, m, prm, rows, parts, b, k, poses, normals, frame)
+            if m < 0:
+                return False
+    r = _runs(sf, si, m, ri, prm, n, cand_r, n_r, poses[b], frame, lo, hi, bodies)
     if r < 0:
         return False
     _blobs(ri, r, prm, angles, disks.shape[1], b, n, out, work, fwork, row_runs, weights)
@@ -771,8 +859,8 @@ def _buffers(segments, runs, disks, robots, res):
     return (np.empty((segments, _SEG_F)), np.empty((segments, _SEG_I), np.int64),
             np.empty((runs, _RUN_I), np.int64), np.empty(disks, np.int64),
             np.empty(robots, np.int64), np.empty(robots + 1), np.empty(robots + 1),
-            np.empty((9, runs + 1), np.int64), np.empty((9, max(2 * runs, 4))),
-            np.empty((2, res + 1), np.int64), np.zeros(disks + robots))
+            np.empty((8, runs + 1), np.int64), np.empty((3, 2 * runs)),
+            np.empty((2, res + 1), np.int64), np.zeros(disks + robots), np.empty((robots, 6)))
 
 
 _buffers_jit = _jit(_buffers)
