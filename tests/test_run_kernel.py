@@ -7,6 +7,8 @@ the results bit for bit, across the options the kernel reads.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -133,3 +135,20 @@ def test_what_the_kernel_does_not_run_takes_the_step_path():
     assert not run_kernel.supports(timed)
     other = scenario.replace(controller=type(scenario.controller)("braitenberg", {}))
     assert not run_kernel.supports(Simulation(other, 1, [1]))
+
+
+def test_kernel_cache_is_keyed_by_every_kernel_source(tmp_path):
+    """A change to any kernel file (not only the caller's) gives a new cache directory."""
+    from swarmforage.accel import kernel_sources_digest
+    (tmp_path / "camera").mkdir()
+    (tmp_path / "camera" / "fast_kernel.py").write_text("A = 1\n")
+    (tmp_path / "run_kernel.py").write_text("B = 1\n")
+    (tmp_path / "cli.py").write_text("C = 1\n")
+    first = kernel_sources_digest(tmp_path)
+    (tmp_path / "cli.py").write_text("C = 2\n")
+    assert kernel_sources_digest(tmp_path) == first
+    (tmp_path / "camera" / "fast_kernel.py").write_text("A = 2\n")
+    assert kernel_sources_digest(tmp_path) != first
+    import numba
+    package = Path(run_kernel.__file__).parent
+    assert numba.config.CACHE_DIR.endswith(kernel_sources_digest(package))

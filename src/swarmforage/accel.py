@@ -8,18 +8,25 @@ numbers, bit for bit, many times faster. Which one runs is decided here, once pe
 - otherwise numba is used when it imports.
 
 Tests switch paths in-process with :func:`use_numba`. Kernel modules (``*_kernel.py``)
-import numba at their top and are themselves imported only when a kernel is about to run,
-so ``import swarmforage`` never pays for loading numba; their functions are compiled with
-``cache=True`` (numba's on-disk cache), so only the first run on a machine compiles.
+load numba at their top (:func:`load_numba`) and are themselves imported only when a
+kernel is about to run, so ``import swarmforage`` never pays for loading numba; their
+functions are compiled with ``cache=True`` (numba's on-disk cache, in a directory per
+version of the kernels' sources), so only the first run on a machine compiles.
 """
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
 import os
+from pathlib import Path
+from types import ModuleType
 
 _enabled: bool | None = None
 _parallel = True
+_cache_dir: str | None = None
+#: The files whose functions the kernels compile (their cache depends on all of them).
+KERNEL_SOURCES = ("*_kernel.py", "portable_math.py")
 
 
 def numba_enabled() -> bool:
@@ -53,3 +60,33 @@ def use_parallel(enabled: bool) -> None:
     parallel region its parent may have started (GNU OpenMP is not fork-safe)."""
     global _parallel
     _parallel = enabled
+
+
+def load_numba() -> ModuleType:
+    """numba, with its on-disk cache in a directory keyed by the kernels' sources.
+
+    numba keys a cached function by its own file only: a kernel calling functions of other
+    files (``run_kernel`` calls the camera's, the physics' and the proximity sensors')
+    would keep their old machine code after one of them changed, e.g. after ``git pull``
+    on an editable install, and crash on a changed buffer layout. One directory per
+    version of the kernel sources (under ``NUMBA_CACHE_DIR`` if set, else the user's cache
+    folder) makes every change a fresh compile. Kernel modules get numba from here."""
+    import numba
+    global _cache_dir
+    if _cache_dir is None:
+        base = (Path(numba.config.CACHE_DIR) if numba.config.CACHE_DIR else
+                Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+                / "swarmforage" / "numba")
+        _cache_dir = str(base / kernel_sources_digest(Path(__file__).parent))
+        numba.config.CACHE_DIR = _cache_dir
+    return numba
+
+
+def kernel_sources_digest(package: Path) -> str:
+    """A short hash of the kernel sources (``KERNEL_SOURCES``) under ``package``."""
+    digest = hashlib.sha1()
+    for pattern in KERNEL_SOURCES:
+        for path in sorted(package.rglob(pattern)):
+            digest.update(path.relative_to(package).as_posix().encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]

@@ -9,8 +9,11 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
+
+from .accel import load_numba
+
+nb = load_numba()
 
 #: Swarms up to this size search pairs densely; larger ones use a cell list.
 DENSE_LIMIT = 64

@@ -14,13 +14,14 @@ from __future__ import annotations
 import functools
 import math
 
-import numba as nb
 import numpy as np
 
 from . import epuck
-from .accel import parallel_enabled
+from .accel import load_numba, parallel_enabled
 from .cells_kernel import DENSE_LIMIT, maybe_grid, near, neighbours
 from .physics import OVERLAP_TOLERANCE, PUSH_ITERATIONS
+
+nb = load_numba()
 
 #: Layout of the ``prm`` array: sub-step [s], sub-steps, motor model (0 instant, 1 lag,
 #: 2 limited), lag factor, acceleration bound per sub-step, body radius, arena half side,

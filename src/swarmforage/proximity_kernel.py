@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 
+from .accel import load_numba
 from .cells_kernel import DENSE_LIMIT, maybe_grid, neighbours
+
+nb = load_numba()
 
 #: ``prm`` layout: ring radius, range, half opening, arena half side, body radius,
 #: pair reach, no-detection reading, noise (0/1).

@@ -15,14 +15,15 @@ from __future__ import annotations
 
 import functools
 
-import numba as nb
 import numpy as np
 
-from .accel import parallel_enabled
+from .accel import load_numba, parallel_enabled
 from .camera import fast_kernel as fk
 from .controllers.marconi_kernel import decide_robot
 from .physics_kernel import act_trial
 from .proximity_kernel import read_robot, read_trial, trial_grid
+
+nb = load_numba()
 
 _jit = nb.njit(cache=True, error_model="numpy")
 _INT32_MIN = np.iinfo(np.int32).min

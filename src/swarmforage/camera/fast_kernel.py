@@ -34,10 +34,12 @@ from __future__ import annotations
 
 import math
 
-import numba as nb
 import numpy as np
 
+from ..accel import load_numba
 from ..cells_kernel import sort_ascending
+
+nb = load_numba()
 
 #: Layout of the ``prm`` float array the kernel reads its scalars from.
 (P_RES, P_FOCAL, P_NEAR, P_FAR, P_HALF, P_TAN_HALF, P_HEIGHT, P_OFFSET, P_CT, P_ST,

@@ -9,10 +9,12 @@ clamp. ``decide_robot`` is one robot of it, for kernels that run whole trials.
 
 from __future__ import annotations
 
-import numba as nb
 import numpy as np
 
+from ..accel import load_numba
 from ..portable_math import atan
+
+nb = load_numba()
 
 _GAMMA = np.uint64(0x9E3779B97F4A7C15)
 _M1 = np.uint64(0xBF58476D1CE4E5B9)
