@@ -22,7 +22,6 @@ import numpy as np
 from swarmforage import Simulation
 from swarmforage.camera import CameraScene, FastCamera, fast_kernel
 from swarmforage.camera.scenes import random_scene
-from swarmforage.camera.vrep_blob import COARSE_STEP
 
 from . import scenes
 
@@ -87,8 +86,8 @@ def time_per_view(camera: FastCamera, scene: CameraScene, repeats: int) -> float
     poses = np.ascontiguousarray(scene.poses, dtype=np.float64)
     disks = np.ascontiguousarray(scene.disks_xy, dtype=np.float64)
     collected = np.ascontiguousarray(scene.collected, dtype=np.bool_)
-    prm = camera._params(scene)
-    tables = (camera._part_table(), fast_kernel.angle_table(COARSE_STEP))
+    prm, *tables = camera.kernel_inputs(scene.disk_radius, scene.disk_height,
+                                        scene.robot_radius)
     shape = (*poses.shape[:2], camera.spec.max_blobs)
     out = (np.zeros((6, *shape)), np.zeros(shape, np.int8), np.zeros(shape, np.int32),
            np.zeros(shape, bool), np.zeros(shape[:2], np.int32))

@@ -93,8 +93,9 @@ def cases(quick: bool) -> list[Case]:
     each timed run at least tens of milliseconds."""
     scale = 0.5 if quick else 1.0
     paper = scenes.paper()
+    trial = paper.run.duration  # one whole trial of the paper scene: 120 s
     out = [simulation_case("batch", paper, batch, duration * scale)
-           for batch, duration in ((1, 60.0), (40, 10.0), (1000, 1.0))]
+           for batch, duration in ((1, trial), (40, 10.0), (1000, 1.0))]
     robots = ((5, 60.0), (100, 10.0), (1000, 2.0))
     if not quick:
         robots += ((10000, 0.5),)

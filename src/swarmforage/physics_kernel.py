@@ -58,8 +58,10 @@ def _resolve_contacts(previous, xy, radius, half, tolerance, iterations, near):
     _clamp(xy, radius, half)
     push = np.empty((n, 2))
     reach2 = (2 * radius - 0.0) * (2 * radius - 0.0)
-    for _ in range(iterations):
-        grid = maybe_grid(xy, 2 * radius, dense)
+    grid = maybe_grid(xy, 2 * radius, dense)  # a stand-in when dense: built once
+    for iteration in range(iterations):
+        if iteration > 0 and not dense:
+            grid = maybe_grid(xy, 2 * radius, dense)
         any_pair = False
         push[:] = 0.0
         for i in range(n):
@@ -85,7 +87,8 @@ def _resolve_contacts(previous, xy, radius, half, tolerance, iterations, near):
     stuck = np.zeros(n, np.bool_)
     reach2 = (2 * radius - tolerance) * (2 * radius - tolerance)
     while True:
-        grid = maybe_grid(xy, 2 * radius, dense)
+        if not dense:
+            grid = maybe_grid(xy, 2 * radius, dense)
         bad = False
         for i in range(n):  # marking as we go is safe: the test reads positions only
             if not stuck[i] and neighbours(near, xy, i, grid, reach2, dense) > 0:

@@ -60,15 +60,25 @@ def _trial_slices(b, poses, disks, collected, blobs):
 
 
 @_jit
-def _observe_trial(b, poses, disks, collected, c_prm, parts, angles, blobs, bufs):
+def _observe_trial(b, poses, disks, collected, c_prm, parts, angles, blobs, bufs, rows,
+                   grids, steady):
     """Every view of trial ``b`` into ``blobs`` (the camera kernel on the trial alone);
-    returns the camera buffers."""
+    returns the camera buffers and the culling grids (kept when ``steady``: see
+    ``fast_kernel.grids_of``)."""
     p, d, c, out = _trial_slices(b, poses, disks, collected, blobs)
-    grids, normals, rows = fk._prepare(p, d, c_prm, parts)
+    if not steady:
+        grids = fk.grids_of(p, d, c_prm)
+    normals = fk.normals_of(p, parts)
     for v in range(poses.shape[1]):
         bufs = _observe_view(v, p, d, c, c_prm, parts, normals, rows, angles, grids, bufs,
                              out)
-    return bufs
+    return bufs, grids
+
+
+@_jit
+def _steady_grids(poses, disks):
+    """Whether the camera's culling grids stay the same whatever the positions."""
+    return poses.shape[1] <= fk.GRID_MIN and disks.shape[1] <= fk.GRID_MIN
 
 
 @_jit
@@ -110,12 +120,16 @@ def _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs
     robots, n_disks = poses.shape[1], disks.shape[1]
     near = np.empty(max(robots, 1), np.int64)
     bufs = fk._buffers_jit(256, 512, n_disks, robots, int(c_prm[fk.P_RES]))
+    rows = fk.rows_of(c_prm)
+    steady = _steady_grids(poses, disks)
+    grids = fk.grids_of(poses[b:b + 1], disks[b:b + 1], c_prm)
     for k in range(steps):
         step = first + k
         read_trial(b, poses, angles, q_prm, q_noise[k], prox, near)
         for d in range(n_disks):
             collected[b, d] = collected_by[b, d] >= 0
-        bufs = _observe_trial(b, poses, disks, collected, c_prm, parts, tables, blobs, bufs)
+        bufs, grids = _observe_trial(b, poses, disks, collected, c_prm, parts, tables,
+                                     blobs, bufs, rows, grids, steady)
         phase = 0 if step * dt <= switch_time else 1  # Behaviour state (lines 127-129)
         for i in range(robots):
             decide_robot(b, i, prox, valid, floats[0], floats[1], floats[2], floats[3],
@@ -163,6 +177,7 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
     batch, robots, n_disks = poses.shape[0], poses.shape[1], disks.shape[1]
     chunks = min(robots, chunks)
     res = int(c_prm[fk.P_RES])
+    rows = fk.rows_of(c_prm)
     for k in range(steps):
         step = first + k
         phase = 0 if step * dt <= switch_time else 1  # Behaviour state (lines 127-129)
@@ -171,7 +186,7 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
                 collected[b, d] = collected_by[b, d] >= 0
             xy, grid = trial_grid(b, poses, q_prm)
             p, d_, c, out = _trial_slices(b, poses, disks, collected, blobs)
-            grids, normals, rows = fk._prepare(p, d_, c_prm, parts)
+            grids, normals = fk.grids_of(p, d_, c_prm), fk.normals_of(p, parts)
             for chunk in nb.prange(chunks):
                 near = np.empty(robots, np.int64)
                 bufs = fk._buffers_jit(256, 512, n_disks, robots, res)

@@ -890,29 +890,49 @@ def _chunk(chunk, chunks, poses, disks, collected, prm, parts, normals, rows, an
 
 @_jit
 def _prepare(poses, disks, prm, parts):
-    """What every view shares: the grids of disks and robots and the world directions of
-    every robot part (``normals`` ``(B, N, P, 2)``)."""
-    batch, robots = poses.shape[0], poses.shape[1]
+    """What every view shares: the grids of disks and robots, the world directions of
+    every robot part and the image rows' geometry."""
+    return grids_of(poses, disks, prm), normals_of(poses, parts), rows_of(prm)
+
+
+@_jit
+def grids_of(poses, disks, prm):
+    """The per-trial grids of disks and robots the culling reads (``_candidates``). With
+    at most ``GRID_MIN`` of each they hold one cell, whatever the positions: such grids
+    can be kept for as long as the counts stay."""
     half = _extent(poses, disks)
     d_cells = _grid_cells(half, prm[P_DISK_CELL], disks.shape[1])
-    r_cells = _grid_cells(half, prm[P_ROBOT_CELL], robots)
-    grids = (*_build_grid(disks, half, d_cells), *_build_grid(poses, half, r_cells), half,
-             d_cells, r_cells)
-    res = int(prm[P_RES])
-    rows = np.empty((3, res))  # q, floor-line depth t and forward distance, per row
-    ct, st = prm[P_CT], prm[P_ST]
-    dz = prm[P_DISK_H] - prm[P_HEIGHT]
-    for j in range(res):
-        q = ((j + 0.5) - prm[P_HALF]) / prm[P_FOCAL]
-        t = dz / (q * ct - st)
-        rows[0, j], rows[1, j], rows[2, j] = q, t, t * (ct + q * st)
+    r_cells = _grid_cells(half, prm[P_ROBOT_CELL], poses.shape[1])
+    return (*_build_grid(disks, half, d_cells), *_build_grid(poses, half, r_cells), half,
+            d_cells, r_cells)
+
+
+@_jit
+def normals_of(poses, parts):
+    """``(B, N, P, 2)`` cos and sin of every robot part's azimuth in the world."""
+    batch, robots = poses.shape[0], poses.shape[1]
     normals = np.empty((batch, robots, parts.shape[0], 2))
     for b in range(batch):
         for k in range(robots):
             for p in range(parts.shape[0]):
                 az = poses[b, k, 2] + parts[p, 0]
                 normals[b, k, p, 0], normals[b, k, p, 1] = math.cos(az), math.sin(az)
-    return grids, normals, rows
+    return normals
+
+
+@_jit
+def rows_of(prm):
+    """``(3, res)`` per image row: q, the floor line's depth t and its forward distance
+    (the camera's constants only)."""
+    res = int(prm[P_RES])
+    rows = np.empty((3, res))
+    ct, st = prm[P_CT], prm[P_ST]
+    dz = prm[P_DISK_H] - prm[P_HEIGHT]
+    for j in range(res):
+        q = ((j + 0.5) - prm[P_HALF]) / prm[P_FOCAL]
+        t = dz / (q * ct - st)
+        rows[0, j], rows[1, j], rows[2, j] = q, t, t * (ct + q * st)
+    return rows
 
 
 @_jit
