@@ -51,12 +51,12 @@ def _clamp(xy, radius, half):
 
 
 @_jit
-def _resolve_contacts(previous, xy, radius, half, tolerance, iterations, near):
-    """physics.resolve_contacts for one trial, in place on ``xy`` ``(N, 2)``."""
+def _resolve_contacts(previous, xy, radius, half, tolerance, iterations, near, push, stuck):
+    """physics.resolve_contacts for one trial, in place on ``xy`` ``(N, 2)`` (``near``,
+    ``push``, ``stuck``: scratch)."""
     n = xy.shape[0]
     dense = n <= DENSE_LIMIT
     _clamp(xy, radius, half)
-    push = np.empty((n, 2))
     reach2 = (2 * radius - 0.0) * (2 * radius - 0.0)
     grid = maybe_grid(xy, 2 * radius, dense)  # a stand-in when dense: built once
     for iteration in range(iterations):
@@ -84,7 +84,7 @@ def _resolve_contacts(previous, xy, radius, half, tolerance, iterations, near):
             xy[i, 0] += push[i, 0]
             xy[i, 1] += push[i, 1]
         _clamp(xy, radius, half)
-    stuck = np.zeros(n, np.bool_)
+    stuck[:] = False
     reach2 = (2 * radius - tolerance) * (2 * radius - tolerance)
     while True:
         if not dense:
@@ -126,6 +126,7 @@ def act_trial(b, poses, wheels, command, disks, collected_by, collected_step, st
     previous = np.empty((n, 2))
     xy = np.empty((n, 2))
     near = np.empty(max(n, 1), np.int64)
+    push, stuck = np.empty((n, 2)), np.empty(n, np.bool_)
     for _ in range(int(prm[K_SUBSTEPS])):
         for i in range(n):
             for side in range(2):
@@ -145,11 +146,11 @@ def act_trial(b, poses, wheels, command, disks, collected_by, collected_step, st
             xy[i, 0], xy[i, 1] = x, y
             poses[b, i, 2] = th
         _resolve_contacts(previous, xy, prm[K_RADIUS], prm[K_HALF], prm[K_TOLERANCE],
-                          int(prm[K_ITERATIONS]), near)
+                          int(prm[K_ITERATIONS]), near, push, stuck)
         for i in range(n):
             poses[b, i, 0], poses[b, i, 1] = xy[i, 0], xy[i, 1]
-    _collect(poses[b], disks[b], collected_by[b], collected_step[b], step, prm[K_COLLECT2],
-             newly[b])
+    _collect(xy, disks[b], collected_by[b], collected_step[b], step, prm[K_COLLECT2],
+             newly[b], near)
 
 
 @_jit
@@ -179,14 +180,13 @@ def act(poses, wheels, command, disks, collected_by, collected_step, step, prm, 
 
 
 @_jit
-def _collect(poses, disks, collected_by, collected_step, step, limit, newly):
-    """physics.collect_disks + the engine's bookkeeping for one trial: a disk not yet
-    collected goes to the nearest robot (lowest index on ties) closer than the radius."""
-    n, d = poses.shape[0], disks.shape[0]
+def _collect(xy, disks, collected_by, collected_step, step, limit, newly, close):
+    """physics.collect_disks + the engine's bookkeeping for one trial (robots at ``xy``
+    ``(N, 2)``; ``close``: scratch): a disk not yet collected goes to the nearest robot
+    (lowest index on ties) closer than the radius."""
+    n, d = xy.shape[0], disks.shape[0]
     dense = n * d <= DENSE_COLLECT
-    xy = poses[:, :2].copy()
     grid = maybe_grid(xy, math.sqrt(limit), dense)
-    close = np.empty(max(n, 1), np.int64)
     for k in range(d):
         newly[k] = -1
         if collected_by[k] >= 0:

@@ -117,6 +117,7 @@ def _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs
     dt, keys, flag, switch_time, phases, weights, w_stream, front_stream, k_prm = control
     prox, command, newly, collected = scratch
     floats, colour, valid = blobs[0], blobs[1], blobs[3]
+    size, orient, xs, ys = floats[0], floats[1], floats[2], floats[3]  # views made once
     robots, n_disks = poses.shape[1], disks.shape[1]
     near = np.empty(max(robots, 1), np.int64)
     bufs = fk._buffers_jit(256, 512, n_disks, robots, int(c_prm[fk.P_RES]))
@@ -131,10 +132,10 @@ def _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs
         bufs, grids = _observe_trial(b, poses, disks, collected, c_prm, parts, tables,
                                      blobs, bufs, rows, grids, steady)
         phase = 0 if step * dt <= switch_time else 1  # Behaviour state (lines 127-129)
+        weight, option = weights[phase], phases[phase]
         for i in range(robots):
-            decide_robot(b, i, prox, valid, floats[0], floats[1], floats[2], floats[3],
-                         colour, weights[phase], keys[b], step, w_stream, front_stream,
-                         phases[phase], flag, state, command)
+            decide_robot(b, i, prox, valid, size, orient, xs, ys, colour, weight, keys[b],
+                         step, w_stream, front_stream, option, flag, state, command)
         _record(b, step, record, poses, wheels, state, prox, blobs)
         act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step,
                   k_prm, newly)
@@ -174,6 +175,7 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
     dt, keys, flag, switch_time, phases, weights, w_stream, front_stream, k_prm = control
     prox, command, newly, collected = scratch
     floats, colour, valid = blobs[0], blobs[1], blobs[3]
+    size, orient, xs, ys = floats[0], floats[1], floats[2], floats[3]
     batch, robots, n_disks = poses.shape[0], poses.shape[1], disks.shape[1]
     chunks = min(robots, chunks)
     res = int(c_prm[fk.P_RES])
@@ -181,6 +183,7 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
     for k in range(steps):
         step = first + k
         phase = 0 if step * dt <= switch_time else 1  # Behaviour state (lines 127-129)
+        weight, option = weights[phase], phases[phase]
         for b in range(batch):
             for d in range(n_disks):
                 collected[b, d] = collected_by[b, d] >= 0
@@ -194,9 +197,9 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
                     read_robot(b, i, poses, angles, q_prm, q_noise[k], prox, near, xy, grid)
                     bufs = _observe_view(i, p, d_, c, c_prm, parts, normals, rows, tables,
                                          grids, bufs, out)
-                    decide_robot(b, i, prox, valid, floats[0], floats[1], floats[2],
-                                 floats[3], colour, weights[phase], keys[b], step, w_stream,
-                                 front_stream, phases[phase], flag, state, command)
+                    decide_robot(b, i, prox, valid, size, orient, xs, ys, colour, weight,
+                                 keys[b], step, w_stream, front_stream, option, flag, state,
+                                 command)
             _record(b, step, record, poses, wheels, state, prox, blobs)
             act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step,
                       k_prm, newly)
