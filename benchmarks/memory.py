@@ -1,7 +1,8 @@
 """Memory: what a 10,000-trial batch of the paper scene costs, in a fresh process.
 
-Peak resident memory (``ru_maxrss``) of a process that imports the package, loads the
-kernels on a one-trial run, then runs the batch; the growth over the loaded baseline,
+Peak resident memory (``VmHWM``, Linux) of a process that imports the package, loads the
+kernels on a one-trial run, then runs the batch (the peak is reset after loading, whose
+code loading peaks transiently); the growth over the loaded process's resident memory,
 divided by the batch's robots, is the memory a robot costs (state, sensing and camera
 scratch, results)."""
 
@@ -16,16 +17,22 @@ from .suite import Row
 TRIALS, DURATION = 10_000, 1.0
 
 _SCRIPT = """
-import json, resource, sys, time
+import json, sys, time
 from swarmforage import Simulation, load_scenario
+
+def status(field):  # kB, from /proc/self/status (Linux)
+    with open("/proc/self/status") as f:
+        return next(int(line.split()[1]) for line in f if line.startswith(field))
+
 scenario = load_scenario("paper-5robots")
 Simulation(scenario, 1, [0]).run(0.1)  # loads the kernels
-base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+with open("/proc/self/clear_refs", "w") as f:
+    f.write("5")  # resets the peak (VmHWM): loading the kernels' code peaks transiently
+base = status("VmRSS:")
 start = time.perf_counter()
 Simulation(scenario, 1, list(range(int(sys.argv[1])))).run(float(sys.argv[2]))
 wall = time.perf_counter() - start
-peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-print(json.dumps({"base_kib": base, "peak_kib": peak, "wall": wall}))
+print(json.dumps({"base_kib": base, "peak_kib": status("VmHWM:"), "wall": wall}))
 """
 
 
