@@ -192,9 +192,11 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
             grids, normals = fk.grids_of(p, d_, c_prm), fk.normals_of(p, parts)
             for chunk in nb.prange(chunks):
                 near = np.empty(robots, np.int64)
+                trig = np.empty((angles.shape[0], 6))
                 bufs = fk._buffers_jit(256, 512, n_disks, robots, res)
                 for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
-                    read_robot(b, i, poses, angles, q_prm, q_noise[k], prox, near, xy, grid)
+                    read_robot(b, i, poses, angles, q_prm, q_noise[k], prox, near, xy, grid,
+                               trig)
                     bufs = _observe_view(i, p, d_, c, c_prm, parts, normals, rows, tables,
                                          grids, bufs, out)
                     decide_robot(b, i, prox, valid, size, orient, xs, ys, colour, weight,
