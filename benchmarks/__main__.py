@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import subprocess
@@ -93,7 +94,7 @@ def print_table(rows: list[Row]) -> None:
 
 
 def text(value, conv: str) -> str:
-    if isinstance(value, float) and value != value:  # nan: not measured
+    if isinstance(value, float) and math.isnan(value):  # not measured
         return "-"
     return conv.format(value)
 

@@ -19,7 +19,7 @@ from swarmforage.scenario import PhysicsSpec, ProximitySpec, scenario_from_dict
 from swarmforage.timing import StageTimer
 
 pytest.importorskip("numba")
-from swarmforage import run_kernel  # noqa: E402  (needs numba)
+from swarmforage import run_kernel  # after the skip: it needs numba
 
 
 @pytest.fixture(autouse=True)
@@ -39,13 +39,12 @@ def stepwise_and_compiled(scenario, rounds, seeds, duration, monkeypatch):
     steps = []
     compiled = sim.run(duration, progress=steps.append)
     assert sum(steps) == round(duration / scenario.physics.dt)
-    return stepwise, compiled, sim
+    return stepwise, compiled
 
 
 def test_paper_scene_across_the_switch_to_aggregation(monkeypatch):
     scenario = load_scenario("paper-5robots")
-    ref, got, sim = stepwise_and_compiled(scenario, [1, 3, 4], [11, 12, 13], 64.0,
-                                          monkeypatch)
+    ref, got = stepwise_and_compiled(scenario, [1, 3, 4], [11, 12, 13], 64.0, monkeypatch)
     assert same_results(ref, got) == []
     assert set(np.unique(got.final_state)) <= {2, 3, 4}  # aggregating by then
     assert got.counts[:, -1].min() > 5
@@ -59,7 +58,7 @@ def test_noise_motor_lag_and_controller_variants(monkeypatch):
         physics=PhysicsSpec(motor="lag", substeps=2),
         proximity=ProximitySpec(noise_std=0.003),
         controller=type(base.controller)("marconi2019", options))
-    ref, got, _ = stepwise_and_compiled(scenario, 2, [5, 6], 6.0, monkeypatch)
+    ref, got = stepwise_and_compiled(scenario, 2, [5, 6], 6.0, monkeypatch)
     assert same_results(ref, got) == []
 
 
@@ -69,7 +68,7 @@ def test_crowd_uses_cell_lists_and_camera_grids(monkeypatch):
         "name": "crowd", "arena": {"side": 3.0},
         "disks": {"count": 300, "seed": 2, "radius": 0.03},
         "robots": {"count": 150, "seed": 3, "random_rounds": 1}})
-    ref, got, _ = stepwise_and_compiled(scenario, 1, [1, 2], 2.0, monkeypatch)
+    ref, got = stepwise_and_compiled(scenario, 1, [1, 2], 2.0, monkeypatch)
     assert same_results(ref, got) == []
     assert got.counts[:, -1].min() > 0
 
@@ -87,7 +86,7 @@ def test_one_large_trial_with_its_robots_on_threads(monkeypatch):
         "disks": {"count": 300, "seed": 2, "radius": 0.03},
         "robots": {"count": 150, "seed": 3, "random_rounds": 1},
         "proximity": {"noise_std": 0.002}})
-    ref, got, _ = stepwise_and_compiled(scenario, 1, [4], 2.0, monkeypatch)
+    ref, got = stepwise_and_compiled(scenario, 1, [4], 2.0, monkeypatch)
     assert same_results(ref, got) == []
 
 

@@ -108,11 +108,25 @@ def _record(b, step, record, poses, wheels, state, prox, blobs):
 
 
 @_jit
+def _end_step(b, k, step, world, command, k_prm, newly, prox, blobs, record, counts):
+    """The rest of trial ``b``'s step once every robot has decided: record, act (motors,
+    contacts, collection), count the disks collected (``counts[b, k]``)."""
+    poses, wheels, disks, collected_by, collected_step, state = world
+    _record(b, step, record, poses, wheels, state, prox, blobs)
+    act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step, k_prm,
+              newly)
+    total = 0
+    for d in range(disks.shape[1]):
+        total += collected_by[b, d] >= 0
+    counts[b, k] = total
+
+
+@_jit
 def _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs, counts,
                record):
     """Steps ``first .. first + steps - 1`` of trial ``b``: sense, decide, record, act,
     count. Every array is the whole batch's; the trial reads and writes its own rows."""
-    poses, wheels, disks, collected_by, collected_step, state = world
+    poses, _, disks, collected_by, _, state = world
     angles, q_prm, c_prm, parts, tables = sensing
     dt, keys, flag, switch_time, phases, weights, w_stream, front_stream, k_prm = control
     prox, command, newly, collected = scratch
@@ -136,13 +150,7 @@ def _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs
         for i in range(robots):
             decide_robot(b, i, prox, valid, size, orient, xs, ys, colour, weight, keys[b],
                          step, w_stream, front_stream, option, flag, state, command)
-        _record(b, step, record, poses, wheels, state, prox, blobs)
-        act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step,
-                  k_prm, newly)
-        total = 0
-        for d in range(n_disks):
-            total += collected_by[b, d] >= 0
-        counts[b, k] = total
+        _end_step(b, k, step, world, command, k_prm, newly, prox, blobs, record, counts)
 
 
 @_jit
@@ -170,7 +178,7 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
     and decisions of every robot, in ``chunks`` shares, spread over numba's threads (a
     robot's sensing and decision read the state only), its act stage on one (contacts
     couple the robots)."""
-    poses, wheels, disks, collected_by, collected_step, state = world
+    poses, _, disks, collected_by, _, state = world
     angles, q_prm, c_prm, parts, tables = sensing
     dt, keys, flag, switch_time, phases, weights, w_stream, front_stream, k_prm = control
     prox, command, newly, collected = scratch
@@ -202,13 +210,8 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
                     decide_robot(b, i, prox, valid, size, orient, xs, ys, colour, weight,
                                  keys[b], step, w_stream, front_stream, option, flag, state,
                                  command)
-            _record(b, step, record, poses, wheels, state, prox, blobs)
-            act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step,
-                      k_prm, newly)
-            total = 0
-            for d in range(n_disks):
-                total += collected_by[b, d] >= 0
-            counts[b, k] = total
+            _end_step(b, k, step, world, command, k_prm, newly, prox, blobs, record,
+                      counts)
 
 
 # -- the Python side: when the kernel can run a simulation, and handing it the arrays ------
