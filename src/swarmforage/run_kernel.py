@@ -188,6 +188,8 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
     chunks = min(robots, chunks)
     res = int(c_prm[fk.P_RES])
     rows = fk.rows_of(c_prm)
+    normals = np.empty((1, robots, parts.shape[0], 2))
+    first_grids = fk.grids_of(poses[:1], disks[:1], c_prm)  # one trial: disks kept
     for k in range(steps):
         step = first + k
         phase = 0 if step * dt <= switch_time else 1  # Behaviour state (lines 127-129)
@@ -197,7 +199,11 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
                 collected[b, d] = collected_by[b, d] >= 0
             xy, grid = trial_grid(b, poses, q_prm)
             p, d_, c, out = _trial_slices(b, poses, disks, collected, blobs)
-            grids, normals = fk.grids_of(p, d_, c_prm), fk.normals_of(p, parts)
+            grids = (fk.with_robots(first_grids, p, c_prm) if batch == 1
+                     else fk.grids_of(p, d_, c_prm))
+            for chunk in nb.prange(chunks):  # every view reads every robot's normals
+                for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
+                    fk.robot_normals(normals, p, parts, 0, i)
             for chunk in nb.prange(chunks):
                 near = np.empty(robots, np.int64)
                 trig = np.empty((angles.shape[0], 6))

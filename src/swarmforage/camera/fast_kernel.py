@@ -908,16 +908,32 @@ def grids_of(poses, disks, prm):
 
 
 @_jit
+def with_robots(grids, poses, prm):
+    """``grids`` (:func:`grids_of`) with the robots' grid rebuilt for new ``poses`` and
+    the disks' kept (disks do not move). The square keeps its size: a robot outside it
+    lands in a border cell, which the culling's clamped cell ranges still visit."""
+    d_start, d_index, _, _, half, d_cells, r_cells = grids
+    r_start, r_index = _build_grid(poses, half, r_cells)
+    return d_start, d_index, r_start, r_index, half, d_cells, r_cells
+
+
+@_jit
 def normals_of(poses, parts):
     """``(B, N, P, 2)`` cos and sin of every robot part's azimuth in the world."""
     batch, robots = poses.shape[0], poses.shape[1]
     normals = np.empty((batch, robots, parts.shape[0], 2))
     for b in range(batch):
         for k in range(robots):
-            for p in range(parts.shape[0]):
-                az = poses[b, k, 2] + parts[p, 0]
-                normals[b, k, p, 0], normals[b, k, p, 1] = math.cos(az), math.sin(az)
+            robot_normals(normals, poses, parts, b, k)
     return normals
+
+
+@_jit
+def robot_normals(normals, poses, parts, b, k):
+    """Robot ``k`` of trial ``b``'s rows of :func:`normals_of`, in place."""
+    for p in range(parts.shape[0]):
+        az = poses[b, k, 2] + parts[p, 0]
+        normals[b, k, p, 0], normals[b, k, p, 1] = math.cos(az), math.sin(az)
 
 
 @_jit
