@@ -1,14 +1,16 @@
-"""Many steps of the paper's controller in one compiled call: sense, decide and act of every
-trial, with no return to Python between steps.
+"""Many steps of the paper's controller in one compiled call: sense, decide, record and act
+of every trial, with no return to Python between steps.
 
 ``engine.Simulation.run`` uses it when numba is enabled and the batch runs the paper's
 controller (``marconi2019``) with the fast camera and no stage timer: the per-step kernels
 (``proximity_kernel``, ``camera.fast_kernel``, ``controllers.marconi_kernel``,
 ``physics_kernel``) are called trial by trial, step by step, in the engine's order, so
-every number is the one the step-by-step path computes (``tests/test_run_kernel.py``
-compares whole runs bit for bit). What it saves is the engine's per-step Python (about
-40 us a step) and, because trials are independent, it runs them on numba's threads with
-one parallel region per call instead of one per stage and step.
+every number, recordings included, is the one the step-by-step path computes
+(``tests/test_run_kernel.py`` compares whole runs bit for bit). What it saves is the
+engine's per-step Python (about 40 us a step) and most parallel regions: trials are
+independent, so a batch of at least as many trials as threads runs them on numba's
+threads with one parallel region per call (``run_parallel``); fewer, large trials get
+one region per step over their robots (``run_robots_parallel``).
 """
 
 from __future__ import annotations
@@ -43,8 +45,8 @@ def _clear_views(b, floats, colour, source, valid, count):
 def _observe_view(v, p, d, c, c_prm, parts, normals, rows, angles, grids, bufs, out):
     """View ``v`` of the one-trial slices ``p, d, c`` into ``out``; returns the camera
     buffers, grown (and the view redone) when the view needed more room."""
-    while not fk._view(v, p, d, c, c_prm, parts, normals, rows, angles, grids, bufs, out):
-        bufs = fk._buffers_jit(2 * bufs[0].shape[0], 2 * bufs[2].shape[0], d.shape[1],
+    while not fk.one_view(v, p, d, c, c_prm, parts, normals, rows, angles, grids, bufs, out):
+        bufs = fk.buffers(2 * bufs[0].shape[0], 2 * bufs[2].shape[0], d.shape[1],
                                p.shape[1], int(c_prm[fk.P_RES]))
     return bufs
 
@@ -134,7 +136,7 @@ def _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs
     size, orient, xs, ys = floats[0], floats[1], floats[2], floats[3]  # views made once
     robots, n_disks = poses.shape[1], disks.shape[1]
     near = np.empty(max(robots, 1), np.int64)
-    bufs = fk._buffers_jit(256, 512, n_disks, robots, int(c_prm[fk.P_RES]))
+    bufs = fk.buffers(256, 512, n_disks, robots, int(c_prm[fk.P_RES]))
     rows = fk.rows_of(c_prm)
     steady = _steady_grids(poses, disks)
     grids = fk.grids_of(poses[b:b + 1], disks[b:b + 1], c_prm)
@@ -207,7 +209,7 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
             for chunk in nb.prange(chunks):
                 near = np.empty(robots, np.int64)
                 trig = np.empty((angles.shape[0], 6))
-                bufs = fk._buffers_jit(256, 512, n_disks, robots, res)
+                bufs = fk.buffers(256, 512, n_disks, robots, res)
                 for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
                     read_robot(b, i, poses, angles, q_prm, q_noise[k], prox, near, xy, grid,
                                trig)

@@ -64,7 +64,7 @@ _jit = nb.njit(cache=True, error_model="numpy", fastmath=False)
 #: without numba's reference counting (``_nrt=False``). With it, numba increments and
 #: decrements every array argument and view and relies on a pruning pass to remove the
 #: pairs, which fails in functions of this size and shape: dozens of atomic calls per
-#: view were left in ``_view``, ``_blobs``, ``_runs``, ``_candidates`` and
+#: view were left in ``one_view``, ``_blobs``, ``_runs``, ``_candidates`` and
 #: ``_rectangle_search``, about a quarter of a view's cost. They must allocate nothing
 #: (numba refuses to compile an allocation without it, e.g. a slice copy between two
 #: rows of one array, which may overlap).
@@ -441,7 +441,7 @@ def _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame):
     tgx, tgy, tgz = -ny, nx, 0.0
     relx, rely, relz = tx - ox, ty - oy, 0.0 - oz
     m1, m2, ca, sa, hl, hw = parts[p, 1], parts[p, 2], parts[p, 3], parts[p, 4], parts[p, 5], parts[p, 6]
-    ymin, ymax = _INF, -_INF
+    ymin = _INF
     xpmin, xpmax, ypmin, ypmax = _INF, -_INF, _INF, -_INF
     any_front, all_front = False, True
     for corner in range(4):
@@ -815,7 +815,8 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, w
 
 
 @_borrow
-def _view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids, bufs, out):
+def one_view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids, bufs,
+             out):
     """One view's blobs; returns False when a buffer was too small (caller grows them)."""
     sf, si, ri, cand_d, cand_r, lo, hi, work, fwork, row_runs, weights, bodies = bufs
     d_start, d_index, r_start, r_index, half, d_cells, r_cells = grids
@@ -857,15 +858,16 @@ def _view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids, 
     return True
 
 
-def _buffers(segments, runs, disks, robots, res):
+@_jit
+def buffers(segments, runs, disks, robots, res):
+    """A view's scratch arrays (:func:`one_view`'s ``bufs``) for up to ``segments`` row
+    segments and ``runs`` runs; one set per thread, grown when a view needs more."""
     return (np.empty((segments, _SEG_F)), np.empty((segments, _SEG_I), np.int64),
             np.empty((runs, _RUN_I), np.int64), np.empty(disks, np.int64),
             np.empty(robots, np.int64), np.empty(robots + 1), np.empty(robots + 1),
             np.empty((8, runs + 1), np.int64), np.empty((3, 2 * runs)),
             np.empty((2, res + 1), np.int64), np.zeros(disks + robots), np.empty((robots, 6)))
 
-
-_buffers_jit = _jit(_buffers)
 
 
 @_jit
@@ -876,16 +878,16 @@ def _chunk(chunk, chunks, poses, disks, collected, prm, parts, normals, rows, an
     robots = poses.shape[1]
     n_views = poses.shape[0] * robots
     segments, runs = 256, 512
-    bufs = _buffers_jit(segments, runs, disks.shape[1], robots, int(prm[P_RES]))
+    bufs = buffers(segments, runs, disks.shape[1], robots, int(prm[P_RES]))
     v = chunk * n_views // chunks
     stop = (chunk + 1) * n_views // chunks
     while v < stop:
-        if _view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids, bufs,
-                 out):
+        if one_view(v, poses, disks, collected, prm, parts, normals, rows, angles, grids,
+                    bufs, out):
             v += 1
         else:
             segments, runs = 2 * segments, 2 * runs
-            bufs = _buffers_jit(segments, runs, disks.shape[1], robots, int(prm[P_RES]))
+            bufs = buffers(segments, runs, disks.shape[1], robots, int(prm[P_RES]))
 
 
 @_jit
