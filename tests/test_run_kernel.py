@@ -58,6 +58,7 @@ def test_noise_motor_lag_and_controller_variants(monkeypatch):
         physics=PhysicsSpec(motor="lag", substeps=2),
         proximity=ProximitySpec(noise_std=0.003),
         controller=type(base.controller)("marconi2019", options))
+    monkeypatch.setattr(run_kernel, "NOISE_FLOATS", 2 * 5 * 8 * 7)  # calls of 7 steps
     ref, got = stepwise_and_compiled(scenario, 2, [5, 6], 6.0, monkeypatch)
     assert same_results(ref, got) == []
 

@@ -227,6 +227,8 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
 #: Steps per kernel call: progress is reported between calls; each call is one parallel
 #: region (10 s of simulated time at dt = 50 ms).
 CHUNK_STEPS = 200
+#: Most sensor-noise draws made ahead of one call (8 MB of floats).
+NOISE_FLOATS = 1 << 20
 
 
 def supports_scenario(scenario) -> bool:
@@ -269,9 +271,11 @@ def advance(sim, steps: int, progress=None) -> None:
     blobs = (np.zeros((6, *slots)), np.zeros(slots, np.int8), np.zeros(slots, np.int32),
              np.zeros(slots, np.bool_), np.zeros(slots[:2], np.int32))
     run = _pick_loop(batch, robots)
+    # sensor noise is drawn ahead for a whole call: at most NOISE_FLOATS of it
+    per_call = max(1, NOISE_FLOATS // (batch * robots * 8)) if noisy else CHUNK_STEPS
     done = 0
     while done < steps:
-        chunk = min(CHUNK_STEPS, steps - done)
+        chunk = min(CHUNK_STEPS, per_call, steps - done)
         first = s.step
         noise = (np.stack([sc.proximity.noise_std * sim.rng.normal(NOISE_STREAM, step,
                                                                     (robots, 8))
