@@ -133,3 +133,26 @@ def test_a_batch_mixing_rounds_gives_each_trial_its_own_rounds_result():
         alone = Simulation(sc, r, [seed]).run(duration=4.0)
         assert np.array_equal(mixed.final_poses[b], alone.final_poses[0])
         assert np.array_equal(mixed.counts[b], alone.counts[0])
+
+
+def test_non_finite_wheel_speeds_are_an_error_not_a_crash():
+    """A controller's NaN would reach the cell lists as NaN positions."""
+    import pickle
+
+    import pytest
+
+    from swarmforage.controllers.base import Action, Controller
+    from swarmforage.errors import ControllerError
+
+    class Broken(Controller):
+        name = "broken"
+
+        def act(self, obs):
+            wheels = np.full((*obs.proximity.shape[:2], 2), np.nan)
+            return Action(wheels=wheels, state=np.zeros(obs.proximity.shape[:2], np.int8))
+
+    sim = Simulation(load_scenario("paper-5robots"), 1, [0, 1],
+                     controller_factory=lambda context: Broken(None, context))
+    with pytest.raises(ControllerError, match="non-finite wheel speeds at t = 0 s") as err:
+        sim.run(1.0)
+    assert err.value.trial == 0 and pickle.loads(pickle.dumps(err.value)).trial == 0

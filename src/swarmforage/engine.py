@@ -16,6 +16,7 @@ from .accel import numba_enabled
 from .camera import make_camera
 from .camera.spec import CameraScene
 from .controllers import ControllerContext, Observation, build_controller
+from .errors import ControllerError
 from .physics import (collect_disks, integrate,
                       motor_response, resolve_contacts)
 from .proximity import read_proximity
@@ -137,6 +138,12 @@ class Simulation:
             timer.start()
         obs = self.sense()
         action = self.controller.act(obs)
+        finite = np.isfinite(action.wheels).all(axis=(1, 2))
+        if not finite.all():  # NaN poses would corrupt the cell lists
+            raise ControllerError(f"controller {self.controller.name!r} returned non-finite "
+                                  f"wheel speeds at t = {self.time:g} s: check its "
+                                  "arithmetic (a division by zero?)",
+                                  trial=int(np.argmin(finite)))
         if timer is not None:
             timer.lap("decide")
         if self.recorder is not None:

@@ -1,4 +1,5 @@
-"""The one exception type for problems a user can fix in their input."""
+"""The exceptions for problems a user can fix: in their input (``ConfigError``) or in a
+controller that fails mid-run (``ControllerError``)."""
 
 from __future__ import annotations
 
@@ -31,3 +32,17 @@ class ConfigError(ValueError):
         """Return the same error, now naming the file it came from."""
         return ConfigError(self.key, self.problem, allowed=self.allowed, value=self.value,
                            source=source)
+
+
+class ControllerError(RuntimeError):
+    """A controller failed mid-run: a Lua script raised (``lua.errors.LuaScriptError``) or
+    it returned non-finite wheel speeds. ``trial``: the failing trial's index in its batch
+    (None: not known), so that the experiment runner can name its id and seed."""
+
+    def __init__(self, message: str, trial: int | None = None) -> None:
+        self.trial = trial
+        super().__init__(message)
+
+    def __reduce__(self):
+        """Picklable with its trial, to cross from a worker process to the runner."""
+        return type(self), (str(self), self.trial)

@@ -30,8 +30,7 @@ from rich.progress import (BarColumn, Progress, TaskProgressColumn, TextColumn,
 
 from . import __version__
 from .accel import numba_enabled
-from .errors import ConfigError
-from .lua.errors import LuaScriptError
+from .errors import ConfigError, ControllerError
 from .metrics import trial_frame
 from .recording import RecordRequest, RecordSpec
 from .results import BatchResult
@@ -115,9 +114,9 @@ def plan(scenarios: Sequence[Scenario], record: RecordRequest | None = None) -> 
 
 
 class TrialFailed(RuntimeError):
-    """A batch's controller raised (a Lua script error): the message names the scenario,
-    round, trial and seed. The batches saved before it stay, so after a fix ``resume``
-    finishes the run."""
+    """A batch's controller failed (a Lua script's error, non-finite wheel speeds): the
+    message names the scenario, round, trial and seed. The batches saved before it stay,
+    so after a fix ``resume`` finishes the run."""
 
 
 def simulate_batch(batch: Batch, progress: Callable[[int], None] | None = None) -> BatchResult:
@@ -127,7 +126,7 @@ def simulate_batch(batch: Batch, progress: Callable[[int], None] | None = None) 
         sim = Simulation(batch.scenario, batch.round_number, batch.seeds,
                          trial_ids=list(batch.trials), record=batch.record)
         return sim.run(progress=progress)
-    except LuaScriptError as err:
+    except ControllerError as err:
         which = (f"trials {batch.trials.start}-{batch.trials.stop - 1}" if err.trial is None
                  else f"trial {batch.trials[err.trial]} (seed {batch.seeds[err.trial]})")
         raise TrialFailed(f"{batch.scenario.name} round {batch.round_number}, {which}: "
@@ -164,7 +163,7 @@ def group_batches(batches: Sequence[Batch], workers: int) -> list[tuple[Batch, .
 def simulate_group(group: Sequence[Batch], progress: Callable[[int], None] | None = None
                    ) -> list[BatchResult]:
     """Run a group of batches of one scenario as one batch; one result per batch, the
-    same as :func:`simulate_batch` gives it. (If a Lua script fails, the batches are
+    same as :func:`simulate_batch` gives it. (If a controller fails, the batches are
     re-run one by one, so that the error names the failing trial.)"""
     if len(group) == 1:
         return [simulate_batch(group[0], progress)]
@@ -174,7 +173,7 @@ def simulate_group(group: Sequence[Batch], progress: Callable[[int], None] | Non
         sim = Simulation(group[0].scenario, rounds, np.concatenate([b.seeds for b in group]),
                          trial_ids=[t for b in group for t in b.trials])
         whole = sim.run(progress=progress)
-    except LuaScriptError:
+    except ControllerError:
         return [simulate_batch(b) for b in group]
     out, start = [], 0
     for b in group:
@@ -357,7 +356,7 @@ def _warm_up(groups: Sequence[tuple[Batch, ...]]) -> None:
         first = next(g[0] for g in groups if g[0].scenario.name == name)
         try:
             Simulation(first.scenario, first.round_number, first.seeds[:1]).step()
-        except LuaScriptError:
+        except ControllerError:
             pass  # the worker reports it, naming the trial
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 
+from ..errors import ControllerError
 from .objects import robot_suffix
 
 #: "file:line: message", the form of a Lua error raised with a location.
@@ -30,7 +31,7 @@ def clean_traceback(raw: str, traceback: str) -> str:
     return "\n".join(lines)
 
 
-class LuaScriptError(RuntimeError):
+class LuaScriptError(ControllerError):
     """A robot's Lua script raised an error (or could not be compiled).
 
     - ``script``: path of the script file; ``line``: the line in it, ``None`` if unknown
@@ -51,7 +52,7 @@ class LuaScriptError(RuntimeError):
         self.time = time
         self.traceback = traceback
         self.log = tuple(log)
-        super().__init__(self._text())
+        super().__init__(self._text(), trial)
 
     def __reduce__(self):
         """Picklable, so the error crosses from a worker process to the experiment runner."""
