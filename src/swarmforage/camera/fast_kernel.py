@@ -87,6 +87,20 @@ def _min(a, b):
 
 
 @_jit
+def _lower(acc, x):
+    """``_min(acc, x)`` for numbers that are not NaN, written as x86's ``minsd`` reads
+    (``x < acc ? x : acc``) so that it compiles to one instruction, not a compare and a
+    blend; ``_rectangle_search``'s points and projections are never NaN."""
+    return x if x < acc else acc
+
+
+@_jit
+def _upper(acc, x):
+    """``_max(acc, x)`` for numbers that are not NaN, as ``maxsd`` (see ``_lower``)."""
+    return x if x > acc else acc
+
+
+@_jit
 def _pixel_span(lo, hi, res):
     """geometry.pixel_span for one interval: (first, last), empty when first > last."""
     if math.isnan(lo) or math.isnan(hi):
@@ -619,8 +633,8 @@ def _rectangle_search(px, py, m, table):
     numbers."""
     x0, x1, y0, y1 = _INF, -_INF, _INF, -_INF
     for q in range(m):
-        x0, x1 = _min(x0, px[q]), _max(x1, px[q])
-        y0, y1 = _min(y0, py[q]), _max(y1, py[q])
+        x0, x1 = _lower(x0, px[q]), _upper(x1, px[q])
+        y0, y1 = _lower(y0, py[q]), _upper(y1, py[q])
     w, h = x1 - x0, y1 - y0
     cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
     angle = 0.0
@@ -638,13 +652,13 @@ def _rectangle_search(px, py, m, table):
             for q in range(m):
                 x_, y_ = px[q], py[q]
                 x, y = x_ * c0 - y_ * s0, x_ * s0 + y_ * c0
-                a0, e0, b0, f0 = _min(a0, x), _max(e0, x), _min(b0, y), _max(f0, y)
+                a0, e0, b0, f0 = _lower(a0, x), _upper(e0, x), _lower(b0, y), _upper(f0, y)
                 x, y = x_ * c1 - y_ * s1, x_ * s1 + y_ * c1
-                a1, e1, b1, f1 = _min(a1, x), _max(e1, x), _min(b1, y), _max(f1, y)
+                a1, e1, b1, f1 = _lower(a1, x), _upper(e1, x), _lower(b1, y), _upper(f1, y)
                 x, y = x_ * c2 - y_ * s2, x_ * s2 + y_ * c2
-                a2, e2, b2, f2 = _min(a2, x), _max(e2, x), _min(b2, y), _max(f2, y)
+                a2, e2, b2, f2 = _lower(a2, x), _upper(e2, x), _lower(b2, y), _upper(f2, y)
                 x, y = x_ * c3 - y_ * s3, x_ * s3 + y_ * c3
-                a3, e3, b3, f3 = _min(a3, x), _max(e3, x), _min(b3, y), _max(f3, y)
+                a3, e3, b3, f3 = _lower(a3, x), _upper(e3, x), _lower(b3, y), _upper(f3, y)
             moved = best
             area = (e0 - a0) * (f0 - b0)
             if area < best_s:
