@@ -706,6 +706,35 @@ def angle_table(coarse: float) -> np.ndarray:
 
 
 @_borrow
+def _dominant(ri, order, nxt, first, n_disks, weights):
+    """The source of a blob of several items (its runs: ``first``, then ``nxt``): the
+    one of most pixels, ties to the lowest index (disks before robots). Pixel counts are
+    summed per object in ``weights``, zero again afterwards."""
+    i = first
+    while i >= 0:
+        run = order[i]
+        item = ri[run, 3]
+        weights[item if item >= 0 else n_disks + (-item - 1)] += float(ri[run, 2]
+                                                                       - ri[run, 1] + 1)
+        i = nxt[i]
+    best_index, best_weight = -1, -1.0
+    i = first
+    while i >= 0:
+        item = ri[order[i], 3]
+        index = item if item >= 0 else n_disks + (-item - 1)
+        weight = weights[index]
+        if weight > best_weight or (weight == best_weight and index < best_index):
+            best_index, best_weight = index, weight
+        i = nxt[i]
+    i = first
+    while i >= 0:
+        item = ri[order[i], 3]
+        weights[item if item >= 0 else n_disks + (-item - 1)] = 0.0
+        i = nxt[i]
+    return best_index if best_index < n_disks else -(best_index - n_disks + 1)
+
+
+@_borrow
 def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, weights):
     """runs.blobs_from_runs + vrep_blob.pack_blobs for one view's runs ``ri[:n_runs]``:
     write its blobs, largest first, into the output slots of view (b, n)."""
@@ -715,75 +744,74 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, w
     slots = out_valid.shape[2]
     if n_runs == 0:
         return
-    key, order, parent, label, members = (work[0, :n_runs], work[1, :n_runs],
-                                          work[2, :n_runs], work[3, :n_runs], work[4, :n_runs])
-    start, fill, rank = work[5], work[6], work[7]
+    key, order, parent, label, nxt = (work[0, :n_runs], work[1, :n_runs], work[2, :n_runs],
+                                      work[3, :n_runs], work[4, :n_runs])
+    head, rank, count = work[5], work[6], work[7]
     size, px, py = fwork[0], fwork[1], fwork[2]
     for i in range(n_runs):
         key[i] = ri[i, 0] * (ires + 2) + ri[i, 1]
         parent[i] = i
     _stable_order(key, order)
+    # one sweep in (row, c0) order: each run joins the touching runs left of it in its row
+    # and in the row below, which is complete by then (8-connected)
     row_start, row_end = row_runs[0], row_runs[1]
     row_start[:] = -1
     reach = 0
     for i in range(n_runs):
         run = order[i]
-        row = ri[run, 0]
+        row, c0, c1 = ri[run, 0], ri[run, 1], ri[run, 2]
         if row_start[row] < 0:
             row_start[row] = i
-            reach = ri[run, 2]
+            reach = c1
         else:
-            if ri[run, 1] <= reach + 1:
+            if c0 <= reach + 1:
                 _union(parent, i - 1, i)
-            reach = max(reach, ri[run, 2])
+            reach = max(reach, c1)
         row_end[row] = i + 1
-    for i in range(n_runs):
-        run = order[i]
-        row = ri[run, 0]
-        if row == 0 or row_start[row - 1] < 0:
-            continue
-        c0, c1 = ri[run, 1], ri[run, 2]
-        for j in range(row_start[row - 1], row_end[row - 1]):
-            below = order[j]
-            if ri[below, 1] > c1 + 1:
-                break
-            if ri[below, 2] >= c0 - 1:
-                _union(parent, i, j)
+        if row > 0 and row_start[row - 1] >= 0:
+            for j in range(row_start[row - 1], row_end[row - 1]):
+                below = order[j]
+                if ri[below, 1] > c1 + 1:
+                    break
+                if ri[below, 2] >= c0 - 1:
+                    _union(parent, i, j)
+    # blobs numbered in the order of their first run, with their sizes
     label[:] = -1
     n_blobs = 0
     for i in range(n_runs):
         root = _find(parent, i)
         if label[root] < 0:
             label[root] = n_blobs
+            size[n_blobs], count[n_blobs] = 0.0, 0
             n_blobs += 1
-        label[i] = label[root]
-    # runs grouped by blob (sorted order kept within a blob)
-    start[:n_blobs + 1] = 0
-    for i in range(n_runs):
-        start[label[i] + 1] += 1
-    for k in range(n_blobs):
-        start[k + 1] += start[k]
-    for k in range(n_blobs):  # (a slice copy between rows of one array would allocate)
-        fill[k] = start[k]
-    for i in range(n_runs):
-        members[fill[label[i]]] = i
-        fill[label[i]] += 1
-    size[:n_blobs] = 0.0
-    for i in range(n_runs):
+        k = label[root]
+        label[i] = k
         run = order[i]
-        size[label[i]] += float(ri[run, 2] - ri[run, 1] + 1)
+        size[k] += float(ri[run, 2] - ri[run, 1] + 1)
+        count[k] += 1
+    # each blob's runs as a list in sorted order: ``head[k]``, then ``nxt[i]`` (-1 ends)
+    head[:n_blobs] = -1
+    for i in range(n_runs - 1, -1, -1):
+        nxt[i] = head[label[i]]
+        head[label[i]] = i
     for k in range(n_blobs):
         px[k] = -size[k]
     _stable_order(px[:n_blobs], rank)
     out_count[b, n] = n_blobs
     for slot in range(min(n_blobs, slots)):
         k = rank[slot]
-        mem = members[start[k]:start[k + 1]]
-        m = mem.shape[0]
-        for a in range(m):
-            run = order[mem[a]]
+        m = count[k]
+        item = ri[order[head[k]], 3]
+        mixed = has_robot = False
+        a, i = 0, head[k]
+        while i >= 0:
+            run = order[i]
             px[a], px[m + a] = float(ri[run, 1]), float(ri[run, 2])
             py[a] = py[m + a] = float(ri[run, 0])
+            mixed = mixed or ri[run, 3] != item
+            has_robot = has_robot or ri[run, 3] < 0
+            a += 1
+            i = nxt[i]
         orient, cx, cy, w, h = _rectangle_search(px, py, 2 * m, angles)
         # colour of the pixel the script reads: the last run at or left of it in its row
         pi = int(_min(_max(np.trunc(cx), 0.0), res - 1.0))
@@ -796,25 +824,8 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, w
                     pos = j
             if pos >= 0 and ri[order[pos], 2] >= pi:
                 colour = ri[order[pos], 4]
-        # dominant source: most pixels, ties to the lowest index (disks before robots);
-        # pixel counts are summed per object in ``weights`` (zero again afterwards)
-        best_index, best_weight, has_robot = -1, -1.0, False
-        for a in range(m):
-            run = order[mem[a]]
-            item = ri[run, 3]
-            weights[item if item >= 0 else n_disks + (-item - 1)] += float(ri[run, 2]
-                                                                           - ri[run, 1] + 1)
-        for a in range(m):
-            item = ri[order[mem[a]], 3]
-            index = item if item >= 0 else n_disks + (-item - 1)
-            has_robot = has_robot or item < 0
-            weight = weights[index]
-            if weight > best_weight or (weight == best_weight and index < best_index):
-                best_index, best_weight = index, weight
-        for a in range(m):
-            item = ri[order[mem[a]], 3]
-            weights[item if item >= 0 else n_disks + (-item - 1)] = 0.0
-        source = best_index if best_index < n_disks else -(best_index - n_disks + 1)
+        # dominant source: the blob's one item, or that of most pixels (``_dominant``)
+        source = _dominant(ri, order, nxt, head[k], n_disks, weights) if mixed else item
         if prm[P_PAPER_RULE] > 0 and not has_robot:
             orient = 0.0
         out_valid[b, n, slot] = True
