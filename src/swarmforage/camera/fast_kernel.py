@@ -35,11 +35,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from llvmlite import ir
 
 from ..accel import load_numba
 from ..cells_kernel import sort_ascending
 
 nb = load_numba()
+cgutils, types = nb.core.cgutils, nb.types
 
 #: Layout of the ``prm`` float array the kernel reads its scalars from.
 (P_RES, P_FOCAL, P_NEAR, P_FAR, P_HALF, P_TAN_HALF, P_HEIGHT, P_OFFSET, P_CT, P_ST,
@@ -618,6 +620,54 @@ def _union(parent, a, b):
             parent[ra] = rb
 
 
+@nb.extending.intrinsic
+def _boxes(typingctx, px, py, m, c, s):
+    """The bounding boxes of the points ``px, py[:m]`` rotated by 4 angles (cos ``c``,
+    sin ``s``, 4-tuples): per angle its x min, x max, y min, y max, as 16 floats.
+
+    The 4 angles are the lanes of one ``<4 x double>`` vector: LLVM does not vectorise
+    the scalar form. Each lane computes ``x * c - y * s``, ``x * s + y * c`` and keeps
+    ``_lower`` / ``_upper`` of them, the same IEEE operations in the same order (no
+    fused multiply-add: the function has no fast-math flags), so the same bits."""
+    sig = types.UniTuple(types.float64, 16)(px, py, m, c, s)
+
+    def codegen(context, builder, sig, args):
+        vec = ir.VectorType(ir.DoubleType(), 4)
+        lane = [ir.Constant(ir.IntType(32), j) for j in range(4)]
+
+        def from_tuple(tup):
+            v = ir.Constant(vec, ir.Undefined)
+            for j in range(4):
+                v = builder.insert_element(v, builder.extract_value(tup, j), lane[j])
+            return v
+
+        def splat(x):
+            v = builder.insert_element(ir.Constant(vec, ir.Undefined), x, lane[0])
+            return builder.shuffle_vector(v, v, ir.Constant(ir.VectorType(ir.IntType(32), 4),
+                                                            [0] * 4))
+
+        def point(k, q):
+            ary = context.make_array(sig.args[k])(context, builder, args[k])
+            return splat(builder.load(cgutils.get_item_pointer(context, builder, sig.args[k],
+                                                               ary, [q])))
+
+        vc, vs = from_tuple(args[3]), from_tuple(args[4])
+        inf, ninf = ir.Constant(vec, [np.inf] * 4), ir.Constant(vec, [-np.inf] * 4)
+        acc = [cgutils.alloca_once_value(builder, v) for v in (inf, ninf, inf, ninf)]
+        with cgutils.for_range(builder, args[2]) as loop:
+            vx, vy = point(0, loop.index), point(1, loop.index)
+            x = builder.fsub(builder.fmul(vx, vc), builder.fmul(vy, vs))
+            y = builder.fadd(builder.fmul(vx, vs), builder.fmul(vy, vc))
+            for a, val, op in zip(acc, (x, x, y, y), ("<", ">", "<", ">")):
+                old = builder.load(a)  # _lower / _upper: val if val < old else old
+                builder.store(builder.select(builder.fcmp_ordered(op, val, old), val, old), a)
+        ends = [builder.load(a) for a in acc]
+        return context.make_tuple(builder, sig.return_type,
+                                  [builder.extract_element(ends[k], lane[j])
+                                   for j in range(4) for k in range(4)])
+    return sig, codegen
+
+
 @_borrow
 def _rectangle_search(px, py, m, table):
     """vrep_blob.rectangle_search for one blob's run end points ``px, py[:m]``:
@@ -628,9 +678,9 @@ def _rectangle_search(px, py, m, table):
     -1, +1, +2), as ``(cos, sin, cos(-a), sin(-a), a)`` computed by numpy with the search's
     own arithmetic (``angle_table``), so no sine is evaluated here. The 4 candidates of a
     stage (the coarse angles, then the best so far plus 1-4 offsets) are measured in one
-    pass over the points, side by side; the first strictly smaller area wins, as in
-    V-REP; the winner's box is kept, as the final re-measurement would give the same
-    numbers."""
+    pass over the points, side by side (``_boxes``); the first strictly smaller area
+    wins, as in V-REP; the winner's box is kept, as the final re-measurement would give
+    the same numbers."""
     x0, x1, y0, y1 = _INF, -_INF, _INF, -_INF
     for q in range(m):
         x0, x1 = _lower(x0, px[q]), _upper(x1, px[q])
@@ -645,20 +695,9 @@ def _rectangle_search(px, py, m, table):
         for stage in range(4):
             r0 = best if stage == 0 else best + scale
             r1, r2, r3 = r0 + scale, r0 + 2 * scale, r0 + 3 * scale
-            c0, s0, c1, s1 = table[r0, 0], table[r0, 1], table[r1, 0], table[r1, 1]
-            c2, s2, c3, s3 = table[r2, 0], table[r2, 1], table[r3, 0], table[r3, 1]
-            a0 = a1 = a2 = a3 = b0 = b1 = b2 = b3 = _INF  # minima of x and y per angle
-            e0 = e1 = e2 = e3 = f0 = f1 = f2 = f3 = -_INF  # maxima
-            for q in range(m):
-                x_, y_ = px[q], py[q]
-                x, y = x_ * c0 - y_ * s0, x_ * s0 + y_ * c0
-                a0, e0, b0, f0 = _lower(a0, x), _upper(e0, x), _lower(b0, y), _upper(f0, y)
-                x, y = x_ * c1 - y_ * s1, x_ * s1 + y_ * c1
-                a1, e1, b1, f1 = _lower(a1, x), _upper(e1, x), _lower(b1, y), _upper(f1, y)
-                x, y = x_ * c2 - y_ * s2, x_ * s2 + y_ * c2
-                a2, e2, b2, f2 = _lower(a2, x), _upper(e2, x), _lower(b2, y), _upper(f2, y)
-                x, y = x_ * c3 - y_ * s3, x_ * s3 + y_ * c3
-                a3, e3, b3, f3 = _lower(a3, x), _upper(e3, x), _lower(b3, y), _upper(f3, y)
+            (a0, e0, b0, f0, a1, e1, b1, f1, a2, e2, b2, f2, a3, e3, b3, f3) = _boxes(
+                px, py, m, (table[r0, 0], table[r1, 0], table[r2, 0], table[r3, 0]),
+                (table[r0, 1], table[r1, 1], table[r2, 1], table[r3, 1]))
             moved = best
             area = (e0 - a0) * (f0 - b0)
             if area < best_s:
