@@ -61,3 +61,16 @@ def test_other_cameras_are_bit_identical(spec):
                              disk_spread=0.7)
         blobs += _assert_same(camera, scene)
     assert blobs > 300
+
+
+def test_paper_rule_crowds_are_bit_identical():
+    """The paper's orientation rule keeps the orientation of every blob with robot pixels,
+    also where a disk is its dominant source (a robot in front of a disk): the kernel
+    tracks robot pixels apart from the source (``_blobs``), which this checks."""
+    camera = FastCamera(CameraSpec(max_blobs=64, orientation_rule="paper"))
+    blobs = 0
+    for seed in range(2):
+        scene = random_scene(300 + seed, batch=22, robots=10, disks=60, robot_spread=0.4,
+                             disk_spread=1.0)
+        blobs += _assert_same(camera, scene)
+    assert blobs > 300
