@@ -35,11 +35,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from llvmlite import ir
 
 from ..accel import load_numba
 from ..cells_kernel import sort_ascending
 
 nb = load_numba()
+cgutils, types = nb.core.cgutils, nb.types
 
 #: Layout of the ``prm`` float array the kernel reads its scalars from.
 (P_RES, P_FOCAL, P_NEAR, P_FAR, P_HALF, P_TAN_HALF, P_HEIGHT, P_OFFSET, P_CT, P_ST,
@@ -84,6 +86,20 @@ def _max(a, b):
 @_jit
 def _min(a, b):
     return a if a <= b else b
+
+
+@_jit
+def _lower(acc, x):
+    """``_min(acc, x)`` for numbers that are not NaN, written as x86's ``minsd`` reads
+    (``x < acc ? x : acc``) so that it compiles to one instruction, not a compare and a
+    blend; ``_rectangle_search``'s points and projections are never NaN."""
+    return x if x < acc else acc
+
+
+@_jit
+def _upper(acc, x):
+    """``_max(acc, x)`` for numbers that are not NaN, as ``maxsd`` (see ``_lower``)."""
+    return x if x > acc else acc
 
 
 @_jit
@@ -604,6 +620,54 @@ def _union(parent, a, b):
             parent[ra] = rb
 
 
+@nb.extending.intrinsic
+def _boxes(typingctx, px, py, m, c, s):
+    """The bounding boxes of the points ``px, py[:m]`` rotated by 4 angles (cos ``c``,
+    sin ``s``, 4-tuples): per angle its x min, x max, y min, y max, as 16 floats.
+
+    The 4 angles are the lanes of one ``<4 x double>`` vector: LLVM does not vectorise
+    the scalar form. Each lane computes ``x * c - y * s``, ``x * s + y * c`` and keeps
+    ``_lower`` / ``_upper`` of them, the same IEEE operations in the same order (no
+    fused multiply-add: the function has no fast-math flags), so the same bits."""
+    sig = types.UniTuple(types.float64, 16)(px, py, m, c, s)
+
+    def codegen(context, builder, sig, args):
+        vec = ir.VectorType(ir.DoubleType(), 4)
+        lane = [ir.Constant(ir.IntType(32), j) for j in range(4)]
+
+        def from_tuple(tup):
+            v = ir.Constant(vec, ir.Undefined)
+            for j in range(4):
+                v = builder.insert_element(v, builder.extract_value(tup, j), lane[j])
+            return v
+
+        def splat(x):
+            v = builder.insert_element(ir.Constant(vec, ir.Undefined), x, lane[0])
+            return builder.shuffle_vector(v, v, ir.Constant(ir.VectorType(ir.IntType(32), 4),
+                                                            [0] * 4))
+
+        def point(k, q):
+            ary = context.make_array(sig.args[k])(context, builder, args[k])
+            return splat(builder.load(cgutils.get_item_pointer(context, builder, sig.args[k],
+                                                               ary, [q])))
+
+        vc, vs = from_tuple(args[3]), from_tuple(args[4])
+        inf, ninf = ir.Constant(vec, [np.inf] * 4), ir.Constant(vec, [-np.inf] * 4)
+        acc = [cgutils.alloca_once_value(builder, v) for v in (inf, ninf, inf, ninf)]
+        with cgutils.for_range(builder, args[2]) as loop:
+            vx, vy = point(0, loop.index), point(1, loop.index)
+            x = builder.fsub(builder.fmul(vx, vc), builder.fmul(vy, vs))
+            y = builder.fadd(builder.fmul(vx, vs), builder.fmul(vy, vc))
+            for a, val, op in zip(acc, (x, x, y, y), ("<", ">", "<", ">")):
+                old = builder.load(a)  # _lower / _upper: val if val < old else old
+                builder.store(builder.select(builder.fcmp_ordered(op, val, old), val, old), a)
+        ends = [builder.load(a) for a in acc]
+        return context.make_tuple(builder, sig.return_type,
+                                  [builder.extract_element(ends[k], lane[j])
+                                   for j in range(4) for k in range(4)])
+    return sig, codegen
+
+
 @_borrow
 def _rectangle_search(px, py, m, table):
     """vrep_blob.rectangle_search for one blob's run end points ``px, py[:m]``:
@@ -614,13 +678,13 @@ def _rectangle_search(px, py, m, table):
     -1, +1, +2), as ``(cos, sin, cos(-a), sin(-a), a)`` computed by numpy with the search's
     own arithmetic (``angle_table``), so no sine is evaluated here. The 4 candidates of a
     stage (the coarse angles, then the best so far plus 1-4 offsets) are measured in one
-    pass over the points, side by side; the first strictly smaller area wins, as in
-    V-REP; the winner's box is kept, as the final re-measurement would give the same
-    numbers."""
+    pass over the points, side by side (``_boxes``); the first strictly smaller area
+    wins, as in V-REP; the winner's box is kept, as the final re-measurement would give
+    the same numbers."""
     x0, x1, y0, y1 = _INF, -_INF, _INF, -_INF
     for q in range(m):
-        x0, x1 = _min(x0, px[q]), _max(x1, px[q])
-        y0, y1 = _min(y0, py[q]), _max(y1, py[q])
+        x0, x1 = _lower(x0, px[q]), _upper(x1, px[q])
+        y0, y1 = _lower(y0, py[q]), _upper(y1, py[q])
     w, h = x1 - x0, y1 - y0
     cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
     angle = 0.0
@@ -631,20 +695,9 @@ def _rectangle_search(px, py, m, table):
         for stage in range(4):
             r0 = best if stage == 0 else best + scale
             r1, r2, r3 = r0 + scale, r0 + 2 * scale, r0 + 3 * scale
-            c0, s0, c1, s1 = table[r0, 0], table[r0, 1], table[r1, 0], table[r1, 1]
-            c2, s2, c3, s3 = table[r2, 0], table[r2, 1], table[r3, 0], table[r3, 1]
-            a0 = a1 = a2 = a3 = b0 = b1 = b2 = b3 = _INF  # minima of x and y per angle
-            e0 = e1 = e2 = e3 = f0 = f1 = f2 = f3 = -_INF  # maxima
-            for q in range(m):
-                x_, y_ = px[q], py[q]
-                x, y = x_ * c0 - y_ * s0, x_ * s0 + y_ * c0
-                a0, e0, b0, f0 = _min(a0, x), _max(e0, x), _min(b0, y), _max(f0, y)
-                x, y = x_ * c1 - y_ * s1, x_ * s1 + y_ * c1
-                a1, e1, b1, f1 = _min(a1, x), _max(e1, x), _min(b1, y), _max(f1, y)
-                x, y = x_ * c2 - y_ * s2, x_ * s2 + y_ * c2
-                a2, e2, b2, f2 = _min(a2, x), _max(e2, x), _min(b2, y), _max(f2, y)
-                x, y = x_ * c3 - y_ * s3, x_ * s3 + y_ * c3
-                a3, e3, b3, f3 = _min(a3, x), _max(e3, x), _min(b3, y), _max(f3, y)
+            (a0, e0, b0, f0, a1, e1, b1, f1, a2, e2, b2, f2, a3, e3, b3, f3) = _boxes(
+                px, py, m, (table[r0, 0], table[r1, 0], table[r2, 0], table[r3, 0]),
+                (table[r0, 1], table[r1, 1], table[r2, 1], table[r3, 1]))
             moved = best
             area = (e0 - a0) * (f0 - b0)
             if area < best_s:
@@ -692,6 +745,35 @@ def angle_table(coarse: float) -> np.ndarray:
 
 
 @_borrow
+def _dominant(ri, order, nxt, first, n_disks, weights):
+    """The source of a blob of several items (its runs: ``first``, then ``nxt``): the
+    one of most pixels, ties to the lowest index (disks before robots). Pixel counts are
+    summed per object in ``weights``, zero again afterwards."""
+    i = first
+    while i >= 0:
+        run = order[i]
+        item = ri[run, 3]
+        weights[item if item >= 0 else n_disks + (-item - 1)] += float(ri[run, 2]
+                                                                       - ri[run, 1] + 1)
+        i = nxt[i]
+    best_index, best_weight = -1, -1.0
+    i = first
+    while i >= 0:
+        item = ri[order[i], 3]
+        index = item if item >= 0 else n_disks + (-item - 1)
+        weight = weights[index]
+        if weight > best_weight or (weight == best_weight and index < best_index):
+            best_index, best_weight = index, weight
+        i = nxt[i]
+    i = first
+    while i >= 0:
+        item = ri[order[i], 3]
+        weights[item if item >= 0 else n_disks + (-item - 1)] = 0.0
+        i = nxt[i]
+    return best_index if best_index < n_disks else -(best_index - n_disks + 1)
+
+
+@_borrow
 def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, weights):
     """runs.blobs_from_runs + vrep_blob.pack_blobs for one view's runs ``ri[:n_runs]``:
     write its blobs, largest first, into the output slots of view (b, n)."""
@@ -701,75 +783,74 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, w
     slots = out_valid.shape[2]
     if n_runs == 0:
         return
-    key, order, parent, label, members = (work[0, :n_runs], work[1, :n_runs],
-                                          work[2, :n_runs], work[3, :n_runs], work[4, :n_runs])
-    start, fill, rank = work[5], work[6], work[7]
+    key, order, parent, label, nxt = (work[0, :n_runs], work[1, :n_runs], work[2, :n_runs],
+                                      work[3, :n_runs], work[4, :n_runs])
+    head, rank, count = work[5], work[6], work[7]
     size, px, py = fwork[0], fwork[1], fwork[2]
     for i in range(n_runs):
         key[i] = ri[i, 0] * (ires + 2) + ri[i, 1]
         parent[i] = i
     _stable_order(key, order)
+    # one sweep in (row, c0) order: each run joins the touching runs left of it in its row
+    # and in the row below, which is complete by then (8-connected)
     row_start, row_end = row_runs[0], row_runs[1]
     row_start[:] = -1
     reach = 0
     for i in range(n_runs):
         run = order[i]
-        row = ri[run, 0]
+        row, c0, c1 = ri[run, 0], ri[run, 1], ri[run, 2]
         if row_start[row] < 0:
             row_start[row] = i
-            reach = ri[run, 2]
+            reach = c1
         else:
-            if ri[run, 1] <= reach + 1:
+            if c0 <= reach + 1:
                 _union(parent, i - 1, i)
-            reach = max(reach, ri[run, 2])
+            reach = max(reach, c1)
         row_end[row] = i + 1
-    for i in range(n_runs):
-        run = order[i]
-        row = ri[run, 0]
-        if row == 0 or row_start[row - 1] < 0:
-            continue
-        c0, c1 = ri[run, 1], ri[run, 2]
-        for j in range(row_start[row - 1], row_end[row - 1]):
-            below = order[j]
-            if ri[below, 1] > c1 + 1:
-                break
-            if ri[below, 2] >= c0 - 1:
-                _union(parent, i, j)
+        if row > 0 and row_start[row - 1] >= 0:
+            for j in range(row_start[row - 1], row_end[row - 1]):
+                below = order[j]
+                if ri[below, 1] > c1 + 1:
+                    break
+                if ri[below, 2] >= c0 - 1:
+                    _union(parent, i, j)
+    # blobs numbered in the order of their first run, with their sizes
     label[:] = -1
     n_blobs = 0
     for i in range(n_runs):
         root = _find(parent, i)
         if label[root] < 0:
             label[root] = n_blobs
+            size[n_blobs], count[n_blobs] = 0.0, 0
             n_blobs += 1
-        label[i] = label[root]
-    # runs grouped by blob (sorted order kept within a blob)
-    start[:n_blobs + 1] = 0
-    for i in range(n_runs):
-        start[label[i] + 1] += 1
-    for k in range(n_blobs):
-        start[k + 1] += start[k]
-    for k in range(n_blobs):  # (a slice copy between rows of one array would allocate)
-        fill[k] = start[k]
-    for i in range(n_runs):
-        members[fill[label[i]]] = i
-        fill[label[i]] += 1
-    size[:n_blobs] = 0.0
-    for i in range(n_runs):
+        k = label[root]
+        label[i] = k
         run = order[i]
-        size[label[i]] += float(ri[run, 2] - ri[run, 1] + 1)
+        size[k] += float(ri[run, 2] - ri[run, 1] + 1)
+        count[k] += 1
+    # each blob's runs as a list in sorted order: ``head[k]``, then ``nxt[i]`` (-1 ends)
+    head[:n_blobs] = -1
+    for i in range(n_runs - 1, -1, -1):
+        nxt[i] = head[label[i]]
+        head[label[i]] = i
     for k in range(n_blobs):
         px[k] = -size[k]
     _stable_order(px[:n_blobs], rank)
     out_count[b, n] = n_blobs
     for slot in range(min(n_blobs, slots)):
         k = rank[slot]
-        mem = members[start[k]:start[k + 1]]
-        m = mem.shape[0]
-        for a in range(m):
-            run = order[mem[a]]
+        m = count[k]
+        item = ri[order[head[k]], 3]
+        mixed = has_robot = False
+        a, i = 0, head[k]
+        while i >= 0:
+            run = order[i]
             px[a], px[m + a] = float(ri[run, 1]), float(ri[run, 2])
             py[a] = py[m + a] = float(ri[run, 0])
+            mixed = mixed or ri[run, 3] != item
+            has_robot = has_robot or ri[run, 3] < 0
+            a += 1
+            i = nxt[i]
         orient, cx, cy, w, h = _rectangle_search(px, py, 2 * m, angles)
         # colour of the pixel the script reads: the last run at or left of it in its row
         pi = int(_min(_max(np.trunc(cx), 0.0), res - 1.0))
@@ -782,25 +863,8 @@ def _blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, w
                     pos = j
             if pos >= 0 and ri[order[pos], 2] >= pi:
                 colour = ri[order[pos], 4]
-        # dominant source: most pixels, ties to the lowest index (disks before robots);
-        # pixel counts are summed per object in ``weights`` (zero again afterwards)
-        best_index, best_weight, has_robot = -1, -1.0, False
-        for a in range(m):
-            run = order[mem[a]]
-            item = ri[run, 3]
-            weights[item if item >= 0 else n_disks + (-item - 1)] += float(ri[run, 2]
-                                                                           - ri[run, 1] + 1)
-        for a in range(m):
-            item = ri[order[mem[a]], 3]
-            index = item if item >= 0 else n_disks + (-item - 1)
-            has_robot = has_robot or item < 0
-            weight = weights[index]
-            if weight > best_weight or (weight == best_weight and index < best_index):
-                best_index, best_weight = index, weight
-        for a in range(m):
-            item = ri[order[mem[a]], 3]
-            weights[item if item >= 0 else n_disks + (-item - 1)] = 0.0
-        source = best_index if best_index < n_disks else -(best_index - n_disks + 1)
+        # dominant source: the blob's one item, or that of most pixels (``_dominant``)
+        source = _dominant(ri, order, nxt, head[k], n_disks, weights) if mixed else item
         if prm[P_PAPER_RULE] > 0 and not has_robot:
             orient = 0.0
         out_valid[b, n, slot] = True
