@@ -19,6 +19,11 @@ BLOB_FIELDS = ("valid", "size", "orientation", "x", "y", "width", "height", "col
                "source", "count")
 
 
+def _assert_same_on_seeds(camera: FastCamera, seeds, **scene) -> int:
+    """:func:`_assert_same` on ``random_scene(seed, **scene)`` for every seed; blobs seen."""
+    return sum(_assert_same(camera, random_scene(seed, **scene)) for seed in seeds)
+
+
 def _assert_same(camera: FastCamera, scene) -> int:
     """Both paths on ``scene``; returns the number of blobs seen."""
     previous = accel.use_numba(False)
@@ -38,11 +43,9 @@ def _assert_same(camera: FastCamera, scene) -> int:
 def test_crowds_are_bit_identical(robots, robot_spread, disk_spread):
     """About 3,500 views: robots close together see many parts of each other."""
     camera = FastCamera(CameraSpec(max_blobs=64))
-    blobs = 0
-    for seed in range(4):
-        scene = random_scene(100 + seed, batch=220 // robots, robots=robots, disks=60,
-                             robot_spread=robot_spread, disk_spread=disk_spread)
-        blobs += _assert_same(camera, scene)
+    blobs = _assert_same_on_seeds(camera, range(100, 104), batch=220 // robots,
+                                  robots=robots, disks=60, robot_spread=robot_spread,
+                                  disk_spread=disk_spread)
     assert blobs > 1000
 
 
@@ -55,11 +58,8 @@ def test_crowds_are_bit_identical(robots, robot_spread, disk_spread):
 def test_other_cameras_are_bit_identical(spec):
     """Tilted, raised and coarse cameras: other row geometry, more border-cut blobs."""
     camera = FastCamera(spec)
-    blobs = 0
-    for seed in range(3):
-        scene = random_scene(200 + seed, batch=30, robots=8, disks=50, robot_spread=0.4,
-                             disk_spread=0.7)
-        blobs += _assert_same(camera, scene)
+    blobs = _assert_same_on_seeds(camera, range(200, 203), batch=30, robots=8, disks=50,
+                                  robot_spread=0.4, disk_spread=0.7)
     assert blobs > 300
 
 
@@ -68,9 +68,6 @@ def test_paper_rule_crowds_are_bit_identical():
     also where a disk is its dominant source (a robot in front of a disk): the kernel
     tracks robot pixels apart from the source (``_blobs``), which this checks."""
     camera = FastCamera(CameraSpec(max_blobs=64, orientation_rule="paper"))
-    blobs = 0
-    for seed in range(2):
-        scene = random_scene(300 + seed, batch=22, robots=10, disks=60, robot_spread=0.4,
-                             disk_spread=1.0)
-        blobs += _assert_same(camera, scene)
+    blobs = _assert_same_on_seeds(camera, range(300, 302), batch=22, robots=10, disks=60,
+                                  robot_spread=0.4, disk_spread=1.0)
     assert blobs > 300

@@ -695,22 +695,15 @@ def _rectangle_search(px, py, m, table):
         for stage in range(4):
             r0 = best if stage == 0 else best + scale
             r1, r2, r3 = r0 + scale, r0 + 2 * scale, r0 + 3 * scale
-            (a0, e0, b0, f0, a1, e1, b1, f1, a2, e2, b2, f2, a3, e3, b3, f3) = _boxes(
-                px, py, m, (table[r0, 0], table[r1, 0], table[r2, 0], table[r3, 0]),
-                (table[r0, 1], table[r1, 1], table[r2, 1], table[r3, 1]))
+            boxes = _boxes(px, py, m, (table[r0, 0], table[r1, 0], table[r2, 0], table[r3, 0]),
+                           (table[r0, 1], table[r1, 1], table[r2, 1], table[r3, 1]))
             moved = best
-            area = (e0 - a0) * (f0 - b0)
-            if area < best_s:
-                moved, best_s, bx0, bx1, by0, by1 = r0, area, a0, e0, b0, f0
-            area = (e1 - a1) * (f1 - b1)
-            if area < best_s:
-                moved, best_s, bx0, bx1, by0, by1 = r1, area, a1, e1, b1, f1
-            area = (e2 - a2) * (f2 - b2)
-            if area < best_s:
-                moved, best_s, bx0, bx1, by0, by1 = r2, area, a2, e2, b2, f2
-            area = (e3 - a3) * (f3 - b3)
-            if area < best_s:
-                moved, best_s, bx0, bx1, by0, by1 = r3, area, a3, e3, b3, f3
+            for lane in range(4):  # the candidates in order: the first smaller area wins
+                a, e, b, f = (boxes[4 * lane], boxes[4 * lane + 1], boxes[4 * lane + 2],
+                              boxes[4 * lane + 3])
+                area = (e - a) * (f - b)
+                if area < best_s:
+                    moved, best_s, bx0, bx1, by0, by1 = r0 + lane * scale, area, a, e, b, f
             best = moved
             scale //= 5
         mx, my = (bx0 + bx1) / 2, (by0 + by1) / 2
