@@ -77,6 +77,12 @@ def _sector_to_circles(ox: np.ndarray, oy: np.ndarray, psi: np.ndarray, half_ope
     return best
 
 
+def sensor_noise(spec: ProximitySpec, rng: TrialRandom, step: int, robots: int
+                 ) -> np.ndarray:
+    """``(B, N, 8)`` the noise added to step ``step``'s detections (already scaled)."""
+    return spec.noise_std * rng.normal(NOISE_STREAM, step, (robots, len(sensor_angles(spec))))
+
+
 def read_proximity(poses: np.ndarray, spec: ProximitySpec, arena_half: float,
                    robot_radius: float, rng: TrialRandom | None = None,
                    step: int = 0) -> np.ndarray:
@@ -91,8 +97,7 @@ def read_proximity(poses: np.ndarray, spec: ProximitySpec, arena_half: float,
     batch, robots, _ = poses.shape
     if numba_enabled():
         noisy = spec.noise_std > 0 and rng is not None
-        noise = (spec.noise_std * rng.normal(NOISE_STREAM, step, (robots, 8)) if noisy
-                 else _NO_NOISE)
+        noise = sensor_noise(spec, rng, step, robots) if noisy else _NO_NOISE
         return _read_compiled(np.ascontiguousarray(poses, dtype=np.float64),
                               *kernel_params(spec, arena_half, robot_radius, noisy), noise)
     angles = sensor_angles(spec)
@@ -120,7 +125,7 @@ def read_proximity(poses: np.ndarray, spec: ProximitySpec, arena_half: float,
 
     detected = dist <= spec.range
     if spec.noise_std > 0 and rng is not None:
-        noisy = dist + spec.noise_std * rng.normal(NOISE_STREAM, step, (robots, len(angles)))
+        noisy = dist + sensor_noise(spec, rng, step, robots)
         dist = np.clip(noisy, 0.0, spec.range)
     return np.where(detected, dist, spec.no_detection)
 

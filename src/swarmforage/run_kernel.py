@@ -249,7 +249,7 @@ def advance(sim, steps: int, progress=None) -> None:
     """Advance ``sim`` (a ``Simulation`` that :func:`supports` accepts) by ``steps`` steps,
     exactly as that many ``sim.step()`` calls would."""
     from . import physics_kernel
-    from .proximity import NOISE_STREAM, kernel_params
+    from .proximity import kernel_params, sensor_noise
     sc, s, ctrl = sim.scenario, sim.state, sim.controller
     batch, robots = s.poses.shape[:2]
     noisy = sc.proximity.noise_std > 0
@@ -277,8 +277,7 @@ def advance(sim, steps: int, progress=None) -> None:
     while done < steps:
         chunk = min(CHUNK_STEPS, per_call, steps - done)
         first = s.step
-        noise = (np.stack([sc.proximity.noise_std * sim.rng.normal(NOISE_STREAM, step,
-                                                                    (robots, 8))
+        noise = (np.stack([sensor_noise(sc.proximity, sim.rng, step, robots)
                            for step in range(first, first + chunk)]) if noisy
                  else np.zeros((chunk, 0, 0, 0)))
         counts = np.empty((batch, chunk), np.int16)
