@@ -8,7 +8,9 @@ documents it (:func:`describe`), so the schema cannot drift from its documentati
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import math
 import types
 import typing
 from collections.abc import Mapping
@@ -22,11 +24,14 @@ T = TypeVar("T")
 def option(default: Any = dataclasses.MISSING, *, help: str, unit: str = "",
            low: float | None = None, high: float | None = None, low_open: bool = False,
            choices: tuple[str, ...] | None = None, source: str = "") -> Any:
-    """A dataclass field with its documentation and allowed values attached."""
+    """A dataclass field with its documentation and allowed values attached.
+
+    A container or dataclass default is copied for every object, so that no two objects
+    share (and mutate) one default."""
     meta = {"help": help, "unit": unit, "low": low, "high": high, "low_open": low_open,
             "choices": choices, "source": source}
     if isinstance(default, (list, dict, tuple)) or dataclasses.is_dataclass(default):
-        return dataclasses.field(default_factory=lambda: default, metadata=meta)
+        return dataclasses.field(default_factory=lambda: copy.deepcopy(default), metadata=meta)
     return dataclasses.field(default=default, metadata=meta)
 
 
@@ -77,9 +82,13 @@ def _coerce(tp: Any, value: Any, meta: Mapping[str, Any], key: str) -> Any:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(key, f"expected a number, got {value!r}", value=value,
                               allowed=allowed_text(meta))
-        value = float(value)
-        if value != value:
-            raise ConfigError(key, "NaN is not a value", allowed=allowed_text(meta))
+        try:
+            value = float(value)
+        except OverflowError:  # an int beyond every float
+            value = math.inf
+        if not math.isfinite(value):  # NaN and +-inf: every float key is a finite number
+            raise ConfigError(key, "is not a finite number", value=value,
+                              allowed=allowed_text(meta) or "a finite number")
         _check_range(value, meta, key)
         return value
     if tp is str:
