@@ -8,9 +8,10 @@ from .errors import ConfigError
 
 
 def _scatter(count: int, clearance: float, spacing: float, half: float,
-             rng: np.random.Generator, what: str) -> np.ndarray:
+             rng: np.random.Generator, what: str, tries: int) -> np.ndarray:
     """``(count, 2)`` points uniform in the square ``|x|, |y| <= half - clearance``, at least
-    ``spacing`` apart (sequential rejection sampling: setup code, not the hot path)."""
+    ``spacing`` apart (sequential rejection sampling: setup code, not the hot path), in at
+    most ``tries * count + 1000`` draws."""
     reach = half - clearance
     if reach <= 0:
         raise ConfigError(what, "does not fit in the arena")
@@ -20,7 +21,7 @@ def _scatter(count: int, clearance: float, spacing: float, half: float,
     placed, attempts = 0, 0
     while placed < count:
         attempts += 1
-        if attempts > 200 * count + 1000:
+        if attempts > tries * count + 1000:
             raise ConfigError(what, f"could not place {count} without overlap",
                               allowed="fewer items or a larger arena")
         p = rng.uniform(-reach, reach, size=2)
@@ -35,15 +36,18 @@ def _scatter(count: int, clearance: float, spacing: float, half: float,
 
 
 def random_disks(count: int, radius: float, half: float, seed: int) -> np.ndarray:
-    """``(count, 2)`` disk centres inside the arena, disks not overlapping each other."""
+    """``(count, 2)`` disk centres inside the arena, disks not overlapping each other.
+    ``Scenario.check`` admits disks covering up to 40 % of the floor, which take about 6
+    draws a disk: 50 bound the time a layout can take."""
     rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(0xD15C,)))
-    return _scatter(count, radius, 2 * radius, half, rng, "disks.count")
+    return _scatter(count, radius, 2 * radius, half, rng, "disks.count", tries=50)
 
 
 def random_poses(count: int, radius: float, half: float, seed: int, round_index: int,
                  gap: float = 0.01) -> np.ndarray:
     """``(count, 3)`` non-overlapping initial poses (x, y [m], heading [rad]) for one round."""
     rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(0x20B0, round_index)))
-    xy = _scatter(count, radius + gap, 2 * radius + gap, half, rng, "robots.count")
+    xy = _scatter(count, radius + gap, 2 * radius + gap, half, rng, "robots.count",
+                  tries=200)
     heading = rng.uniform(-np.pi, np.pi, size=count)
     return np.column_stack([xy, heading])

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,6 +24,16 @@ from .errors import ConfigError
 from .schema import from_mapping, option, to_mapping
 
 Pose = tuple[float, float, float]
+
+#: Most disks (listed or random) and robots of a scenario.
+MAX_ITEMS = 1_000_000
+#: Most trials of a round.
+MAX_TRIALS = 10_000_000
+#: Most steps of one trial (run.duration / physics.dt): beyond, a trial runs for days.
+MAX_TRIAL_STEPS = 10 ** 8
+#: Most of the floor random layouts may cover: rejection sampling still places every
+#: item in a few attempts (its jamming limit is 54.7 %).
+MAX_RANDOM_COVER = 0.4
 
 
 @dataclass(frozen=True)
@@ -47,7 +58,7 @@ class DisksSpec:
     positions: tuple[tuple[float, float], ...] | None = option(
         None, unit="m", help="disk centres [[x, y], ...]; omit for a random layout",
         source="scene: the 40 decoded disk centres")
-    count: int | None = option(None, low=0, high=1_000_000,
+    count: int | None = option(None, low=0, high=MAX_ITEMS,
                                help="number of disks of a random layout (default 40)",
                                source="assignment: 40")
     seed: int = option(0, low=0, help="seed of the random layout (same in every trial)")
@@ -60,6 +71,9 @@ class DisksSpec:
                            help="height of the flat disk above the floor", source="scene")
 
     def check(self, key: str) -> None:
+        if self.positions is not None and len(self.positions) > MAX_ITEMS:
+            raise ConfigError(f"{key}.positions", f"lists {len(self.positions)} disks",
+                              allowed=f"at most {MAX_ITEMS} (as disks.count)")
         if self.positions is not None and self.count not in (None, len(self.positions)):
             raise ConfigError(f"{key}.count", f"is {self.count} but {len(self.positions)} "
                               "positions are given", allowed="omit count, or match positions")
@@ -76,7 +90,7 @@ class DisksSpec:
 class RobotsSpec:
     """The swarm: how many e-pucks and where each round starts them."""
 
-    count: int = option(1, low=1, high=1_000_000, help="number of robots")
+    count: int = option(1, low=1, high=MAX_ITEMS, help="number of robots")
     rounds: tuple[tuple[Pose, ...], ...] | None = option(
         None, unit="m, m, deg",
         help="initial poses per round: [[[x, y, heading_deg], ...], ...]; omit for a seeded "
@@ -166,11 +180,24 @@ class RunSpec:
     foraging_time: float = option(60.0, low=0.0, high=1e7, unit="s",
                                   help="time at which the foraging total is read",
                                   source="paper: foraging 0-60 s")
-    trials: int = option(10, low=1, high=10_000_000, help="trials per round",
+    trials: int = option(10, low=1, high=MAX_TRIALS, help="trials per round",
                          source="paper: 10")
     rounds: tuple[int, ...] | None = option(None, low=1,
                                             help="rounds to run (1-based); omit for all")
     seed: int = option(2019, low=0, help="master seed from which every trial seed derives")
+
+    def check(self, key: str) -> None:
+        if self.rounds is None:
+            return
+        if not self.rounds:
+            raise ConfigError(f"{key}.rounds", "is empty", allowed="omit the key for all "
+                              "rounds, or list rounds like [1, 3]")
+        seen: set[int] = set()
+        for r in self.rounds:
+            if r in seen:
+                raise ConfigError(f"{key}.rounds", f"round {r} is given twice",
+                                  allowed="each round once")
+            seen.add(r)
 
 
 @dataclass(frozen=True)
@@ -202,7 +229,27 @@ class Scenario:
     metrics: MetricsSpec = option(MetricsSpec(), help="metrics")
 
     def check(self, key: str = "") -> None:
-        """Cross-section checks: everything fits in the arena at the start."""
+        """Cross-section checks: a trial's length is bounded, everything fits in the arena
+        at the start (cheap checks first: a random layout is drawn last)."""
+        steps = self.run.duration / self.physics.dt
+        if steps > MAX_TRIAL_STEPS:
+            raise ConfigError("run.duration", f"{self.run.duration:g} s at physics.dt = "
+                              f"{self.physics.dt:g} s is {steps:.3g} steps a trial",
+                              allowed=f"run.duration / physics.dt <= {MAX_TRIAL_STEPS:,}"
+                              " steps")
+        if self.run.rounds is not None:
+            for r in self.run.rounds:
+                if r > self.robots.n_rounds:
+                    raise ConfigError("run.rounds", f"round {r} does not exist",
+                                      allowed=f"1..{self.robots.n_rounds}")
+        if self.disks.positions is None:
+            most = random_fit(self.disks.radius, self.arena.side)
+            if self.disks.n > most:
+                raise ConfigError("disks.count", f"{self.disks.n} disks do not fit a random "
+                                  f"layout in this {self.arena.side:g} m arena",
+                                  allowed=f"at most {most} disks of radius "
+                                  f"{self.disks.radius:g} m, covering "
+                                  f"{MAX_RANDOM_COVER * 100:g} % of the floor")
         half = self.arena.half
         disks = self.disk_positions()
         outside = np.abs(disks) > half
@@ -214,16 +261,10 @@ class Scenario:
             for r in range(self.robots.n_rounds):
                 _check_poses(self.initial_poses(r), self.robots.radius, half, r)
         else:
-            area_fraction = self.robots.count * math.pi * self.robots.radius ** 2 / self.arena.side ** 2
-            if area_fraction > 0.4:
+            if self.robots.count > random_fit(self.robots.radius, self.arena.side):
                 raise ConfigError("robots.count", f"{self.robots.count} robots do not fit a "
                                   "random layout in this arena", allowed="robot bodies covering "
-                                  "at most 40 % of the floor")
-        if self.run.rounds is not None:
-            for r in self.run.rounds:
-                if r > self.robots.n_rounds:
-                    raise ConfigError("run.rounds", f"round {r} does not exist",
-                                      allowed=f"1..{self.robots.n_rounds}")
+                                  f"at most {MAX_RANDOM_COVER * 100:g} % of the floor")
         from .controllers import controller_options  # late import: registry needs scenario
         controller_options(self.controller)
 
@@ -258,6 +299,40 @@ class Scenario:
 
     def to_dict(self) -> dict:
         return to_mapping(self)
+
+
+def parse_rounds(text: str, n_rounds: int, option: str = "--rounds") -> tuple[int, ...]:
+    """Round numbers from text like ``2``, ``1,3`` or ``1-4``, each checked against the
+    scenario's ``1..n_rounds`` before a range is expanded (so ``1-100000000`` is refused at
+    once); ``option`` names the source in errors."""
+    allowed = f"rounds 1..{n_rounds}, each once, like 2, 1,3 or 1-{n_rounds}"
+    rounds: list[int] = []
+    seen: set[int] = set()
+    for part in text.split(","):
+        match = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", part)
+        if match is None:
+            raise ConfigError("run.rounds", f"cannot read {text!r}", allowed=allowed,
+                              source=option)
+        first, last = int(match[1]), int(match[2] or match[1])
+        if first > last:
+            raise ConfigError("run.rounds", f"{part.strip()!r} counts down",
+                              allowed=allowed, source=option)
+        for r in (first, last):
+            if not 1 <= r <= n_rounds:
+                raise ConfigError("run.rounds", f"round {r} does not exist",
+                                  allowed=allowed, source=option)
+        twice = next((r for r in range(first, last + 1) if r in seen), None)
+        if twice is not None:
+            raise ConfigError("run.rounds", f"round {twice} is given twice",
+                              allowed=allowed, source=option)
+        seen.update(range(first, last + 1))
+        rounds += range(first, last + 1)
+    return tuple(rounds)
+
+
+def random_fit(radius: float, side: float) -> int:
+    """Most bodies of ``radius`` a random layout places in an arena of ``side``."""
+    return math.floor(MAX_RANDOM_COVER * side ** 2 / (math.pi * radius ** 2) + 1e-9)
 
 
 def _check_poses(poses: np.ndarray, radius: float, half: float, r: int) -> None:
