@@ -57,20 +57,6 @@ def _user_errors(command: Callable) -> Callable:
     return wrapper
 
 
-def _rounds(ctx: click.Context, param: click.Parameter, text: str | None):
-    """``1,3`` or ``2-4`` -> (1, 3) or (2, 3, 4)."""
-    if text is None:
-        return None
-    out: list[int] = []
-    try:
-        for part in text.split(","):
-            first, _, last = part.partition("-")
-            out += range(int(first), int(last or first) + 1)
-    except ValueError:
-        raise click.BadParameter(f"{text!r}: give round numbers like 2 or 1,3 or 1-4") from None
-    return tuple(out)
-
-
 _WORKERS = click.option("--workers", type=int, default=None,
                         help="Processes that run batches in parallel (1: no pool). Default: "
                              "1 when the compiled run kernel runs every batch (it uses every "
@@ -158,8 +144,8 @@ def reproduce(out: Path, trials, seed, duration, workers, resume, overwrite, csv
 
 @main.command(short_help="Run a scenario file or a built-in scenario.")
 @click.argument("scenario")
-@click.option("--rounds", callback=_rounds, help="Rounds to run, e.g. 2, 1,3 or 1-4 "
-              "(default: all).")
+@click.option("--rounds", help="Rounds to run, each once, e.g. 2, 1,3 or 1-4 (default: "
+              "all).")
 @click.option("--out", type=click.Path(path_type=Path),
               help="Results folder (default: results/<scenario name>).")
 @_run_options
@@ -170,6 +156,9 @@ def run(scenario: str, rounds, out: Path | None, trials, seed, duration, workers
 
     Every round x trial runs and is saved as in `reproduce`.
     """
+    if rounds is not None:  # checked against the scenario's rounds before a range expands
+        from .scenario import load_scenario, parse_rounds
+        rounds = parse_rounds(rounds, load_scenario(scenario).robots.n_rounds)
     resolved = experiment.resolve(scenario, trials=trials, rounds=rounds, seed=seed,
                                   duration=duration)
     out = out or Path("results") / slug(resolved.name)
