@@ -89,12 +89,13 @@ def test_record_request_parses_the_cli_spelling(text, trials):
     assert request.trials == (None if trials is None else frozenset(trials))
 
 
-@pytest.mark.parametrize("text", ["", "none", "None"])
+@pytest.mark.parametrize("text", ["none", "None"])
 def test_record_request_none_records_nothing(text):
     assert RecordRequest.parse(text) is None
 
 
-@pytest.mark.parametrize("text, every", [("first", 1), ("1,x", 1), ("-2", 1), ("all", 0)])
+@pytest.mark.parametrize("text, every", [("first", 1), ("1,x", 1), ("-2", 1), ("all", 0),
+                                         ("", 1), ("3-1", 1)])
 def test_record_request_rejects_what_it_cannot_read(text, every):
     with pytest.raises(ConfigError):
         RecordRequest.parse(text, every=every)

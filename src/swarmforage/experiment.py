@@ -31,6 +31,7 @@ from rich.progress import (BarColumn, Progress, TaskProgressColumn, TextColumn,
 from . import __version__
 from .accel import numba_enabled
 from .errors import ConfigError, ControllerError
+from .limits import check_memory
 from .metrics import trial_frame
 from .recording import RecordRequest, RecordSpec
 from .results import BatchResult
@@ -104,6 +105,8 @@ def plan(scenarios: Sequence[Scenario], record: RecordRequest | None = None) -> 
                           allowed="distinct names")
     batches = []
     for sc in scenarios:
+        if record is not None:
+            record.check(sc.run.trials, sc.name)
         for r in sc.round_numbers:
             for start in range(0, sc.run.trials, MAX_BATCH):
                 trials = range(start, min(start + MAX_BATCH, sc.run.trials))
@@ -248,7 +251,7 @@ def run_experiment(scenarios: ScenarioLike | Sequence[ScenarioLike], out: str | 
     tables; ``figures=False`` skips drawing (``swarmforage report`` draws them later).
     ``record`` saves step-by-step recordings of the trials it names (``recordings/``, for
     ``swarmforage replay``). ``progress`` shows a progress bar on stderr. Everything is validated before anything
-    is written.
+    is written, the memory the run needs included (``limits.check_memory``).
     """
     if isinstance(scenarios, (Scenario, str, Path)):
         scenarios = [scenarios]
@@ -261,6 +264,7 @@ def run_experiment(scenarios: ScenarioLike | Sequence[ScenarioLike], out: str | 
         raise ConfigError("workers", f"{workers} is out of range", allowed="1 <= value",
                           source="--workers")
     batches = plan(resolved, record)
+    check_memory(batches)
     folder = ResultsDir.create(out, manifest(resolved, batches, record), resume=resume,
                                overwrite=overwrite)
     todo = [b for b in batches if not folder.has_batch(b.key)]

@@ -20,10 +20,12 @@ import numpy as np
 
 from .camera.spec import BlobObservation
 from .errors import ConfigError
+from .scenario import MAX_TRIALS
 
 if TYPE_CHECKING:
     from .scenario import Scenario
 
+_CHOICES = "none, all, first-per-round, or trial numbers like 0,3 or 0-2"
 #: Blob fields kept in a recording (float32 is ample for drawing them).
 BLOB_FIELDS = ("valid", "size", "orientation", "x", "y", "width", "height", "colour", "source")
 
@@ -51,12 +53,14 @@ class RecordRequest:
 
     @classmethod
     def parse(cls, text: str, every: int = 1) -> "RecordRequest | None":
-        """``"none"`` (or empty): record nothing (None); ``"all"``; ``"first-per-round"``
-        (trial 0 of every round); or trial numbers and ranges, ``"0,3"``, ``"0-2,7"``."""
+        """``"none"``: record nothing (None); ``"all"``; ``"first-per-round"`` (trial 0 of
+        every round); or trial numbers and ranges, ``"0,3"``, ``"0-2,7"``. Anything else,
+        the empty text and a range counting down included, is a :class:`ConfigError`; a
+        trial beyond a scenario's trials is one in :meth:`check`."""
         if every < 1:
             raise ConfigError("record.every", f"is {every}", allowed="an integer >= 1")
         words = text.strip().lower()
-        if words in ("", "none"):
+        if words == "none":
             return None
         if words == "all":
             return cls(None, every)
@@ -66,11 +70,22 @@ class RecordRequest:
         for part in words.split(","):
             match = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", part)
             if match is None:
-                raise ConfigError("record", f"cannot read {text!r}", allowed="none, all, "
-                                  "first-per-round, or trial numbers like 0,3 or 0-2")
+                raise ConfigError("--record", f"cannot read {text!r}", allowed=_CHOICES)
             low, high = int(match[1]), int(match[2] or match[1])
+            if low > high or high >= MAX_TRIALS:
+                problem = (f"{part.strip()!r} counts down" if low > high
+                           else f"trial {high} does not exist")
+                raise ConfigError("--record", problem,
+                                  allowed=f"trials 0..{MAX_TRIALS - 1} ({_CHOICES})")
             trials.update(range(low, high + 1))
         return cls(frozenset(trials), every)
+
+    def check(self, trials: int, scenario: str) -> None:
+        """Refuse trial numbers that ``scenario``, of ``trials`` trials a round, lacks."""
+        if self.trials and max(self.trials) >= trials:
+            raise ConfigError("--record", f"trial {max(self.trials)} does not exist in "
+                              f"{scenario}, which runs {trials} trials a round",
+                              allowed=f"trials 0..{trials - 1}")
 
     def spec_for(self, trial_ids: Sequence[int] | np.ndarray) -> RecordSpec | None:
         """The spec for a batch whose trials are ``trial_ids`` (``(B,)`` trial numbers), or
