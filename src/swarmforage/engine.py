@@ -31,6 +31,36 @@ from .world import WorldState, initial_state
 _CONTROLLER_STREAMS = 0xC0_17_00
 
 
+class CountSeries:
+    """The ``(B, T + 1)`` int16 collected-count series of a batch, in one array that grows
+    by doubling (or is reserved whole by :meth:`Simulation.run`): 2 bytes a trial and step,
+    where a list of per-step arrays costs a hundred bytes of Python object a step."""
+
+    def __init__(self, first: np.ndarray) -> None:
+        self._data = np.empty((first.shape[0], 1), np.int16)
+        self._data[:, 0] = first
+        self._size = 1
+
+    def reserve(self, columns: int) -> None:
+        """Room for ``columns`` steps in all (counting those held)."""
+        if columns > self._data.shape[1]:
+            grown = np.empty((self._data.shape[0], columns), np.int16)
+            grown[:, :self._size] = self._data[:, :self._size]
+            self._data = grown
+
+    def extend(self, block: np.ndarray) -> None:
+        """Append ``(B, k)`` counts, the next ``k`` steps."""
+        k = block.shape[1]
+        if self._size + k > self._data.shape[1]:
+            self.reserve(max(self._size + k, 2 * self._data.shape[1]))
+        self._data[:, self._size:self._size + k] = block
+        self._size += k
+
+    def array(self) -> np.ndarray:
+        """A copy of the series so far, ``(B, T + 1)``."""
+        return self._data[:, :self._size].copy()
+
+
 class Simulation:
     """A batch of trials of one round of ``scenario``, advanced together.
 
@@ -81,7 +111,7 @@ class Simulation:
                                     camera=self.scenario.camera)
         self.controller = (self._controller_factory(context) if self._controller_factory
                            else build_controller(self.scenario.controller, context))
-        self._counts = [self.state.collected_count.astype(np.int16)]
+        self._counts = CountSeries(self.state.collected_count)
         self.recorder = (Recorder(self.record_spec, batch) if self.record_spec is not None
                          else None)
 
@@ -138,6 +168,11 @@ class Simulation:
             timer.start()
         obs = self.sense()
         action = self.controller.act(obs)
+        expected = self.state.wheels.shape
+        if np.shape(action.wheels) != expected:  # numpy would fail later, deep in physics
+            raise ControllerError(f"controller {self.controller.name!r} returned wheel "
+                                  f"speeds of shape {np.shape(action.wheels)} at t = "
+                                  f"{self.time:g} s: expected (trials, robots, 2) = {expected}")
         finite = np.isfinite(action.wheels).all(axis=(1, 2))
         if not finite.all():  # NaN poses would corrupt the cell lists
             raise ControllerError(f"controller {self.controller.name!r} returned non-finite "
@@ -156,7 +191,7 @@ class Simulation:
         if timer is not None:
             timer.lap("act")
         self.state.step += 1
-        self._counts.append(self.state.collected_count.astype(np.int16))
+        self._counts.extend(self.state.collected_count[:, None])
         if timer is not None:
             timer.lap("record")
         return obs
@@ -170,6 +205,7 @@ class Simulation:
         (``run_kernel``): the numbers :meth:`step` would give, faster."""
         duration = self.scenario.run.duration if duration is None else duration
         steps = int(round(duration / self.dt)) - self.state.step
+        self._counts.reserve(self.state.step + 1 + max(steps, 0))
         if steps > 0 and numba_enabled():
             from . import run_kernel
             if run_kernel.supports(self):
@@ -195,7 +231,7 @@ class Simulation:
                    "every": self.recorder.every})
         return BatchResult(
             scenario=self.scenario.name, round_number=self.round_number, seeds=self.seeds,
-            trial_ids=self.trial_ids, dt=self.dt, counts=np.stack(self._counts, axis=1),
+            trial_ids=self.trial_ids, dt=self.dt, counts=self._counts.array(),
             disks_xy=s.disks_xy.copy(), collected_by=s.collected_by.copy(),
             collected_step=s.collected_step.copy(), final_poses=s.poses.copy(),
             final_state=s.controller_state.copy(),

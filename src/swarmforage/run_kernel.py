@@ -287,7 +287,7 @@ def advance(sim, steps: int, progress=None) -> None:
             sim.recorder.add_block([step * sim.dt for step in times],
                                    _recorded_frames(record))
         s.step += chunk
-        sim._counts.extend(counts.T)
+        sim._counts.extend(counts)
         done += chunk
         if progress is not None:
             progress(chunk)
