@@ -87,7 +87,7 @@ def _run_options(command: Callable) -> Callable:
         click.option("--record", default="none", show_default=True,
                      help="Trials to record step by step into recordings/ (for `swarmforage "
                      "replay` and `animate`): none, all, first-per-round, or trial numbers "
-                     "like 0,3 or 0-2."),
+                     "like 0,3 or 0-2 (each one the run has)."),
         click.option("--record-every", type=int, default=1, show_default=True,
                      help="Keep every N-th step in recordings."),
         _JSON,

@@ -183,7 +183,7 @@ class RunSpec:
     trials: int = option(10, low=1, high=MAX_TRIALS, help="trials per round",
                          source="paper: 10")
     rounds: tuple[int, ...] | None = option(None, low=1,
-                                            help="rounds to run (1-based); omit for all")
+                                            help="rounds to run (1-based, each once); omit for all")
     seed: int = option(2019, low=0, help="master seed from which every trial seed derives")
 
     def check(self, key: str) -> None:
