@@ -1,7 +1,9 @@
 """The ``swarmforage`` command: a thin layer over the Python API (experiment, report).
 
-Every problem a user can fix (a bad scenario value, a results folder in the way) is one line
-on stderr and exit status 2, before anything is written.
+Every problem a user can fix (a bad scenario value, a results folder in the way, a path
+that cannot be read or written) is one line on stderr and exit status 2, before anything is
+written; a failure mid-run is one line and status 1. Anything else is a bug: one line too,
+status 1, and ``SWARMFORAGE_DEBUG=1`` shows its traceback.
 """
 
 from __future__ import annotations
@@ -9,6 +11,7 @@ from __future__ import annotations
 import functools
 import inspect
 import json
+import os
 import shutil
 import sys
 from collections.abc import Callable
@@ -22,7 +25,7 @@ from rich.text import Text
 
 from . import __version__, experiment
 from .builtin import builtin_names, builtin_path
-from .errors import ConfigError
+from .errors import ConfigError, os_error_message, os_error_status
 from .recording import RecordRequest
 from .storage import Results, ResultsDirError, load_results, slug
 from .lua.cli import lua_check
@@ -39,15 +42,40 @@ def _fail(message: str, status: int) -> None:
     sys.exit(status)
 
 
+def _check_out(out: Path) -> None:
+    """Refuse at once an ``--out`` that cannot become a folder because a file is in its
+    path (the folders a run creates would fail only after validation, less clearly)."""
+    for parent in out.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                _fail(f"--out {out}: {parent} is a file, not a folder: choose another --out",
+                      2)
+            return
+
+
+def _os_error(err: OSError, out: Path | None) -> None:
+    """One line for an OS error, naming --out when the path is in it."""
+    where = Path(err.filename) if isinstance(err.filename, (str, os.PathLike)) else None
+    inside = (out is not None and where is not None
+              and (where == out or out in where.parents))
+    prefix = f"--out {out}: cannot write: " if inside else ""
+    _fail(prefix + os_error_message(err), os_error_status(err))
+
+
 def _user_errors(command: Callable) -> Callable:
     """Turn the errors a user can fix into one line on stderr and exit status 2 (a script
     that fails mid-run: its error, and status 1)."""
     @functools.wraps(command)
     def wrapper(*args, **kwargs):
+        out = kwargs.get("out")
+        if out is not None:
+            _check_out(out)
         try:
             return command(*args, **kwargs)
         except (ConfigError, ResultsDirError) as err:
             _fail(str(err), 2)
+        except OSError as err:
+            _os_error(err, out)
         except experiment.TrialFailed as err:
             _fail(f"{err}\nThe batches finished before it are saved: fix the script, then run "
                   "the same command with --resume.", 1)
@@ -125,7 +153,25 @@ def _show(results: "Results | SweepResults", as_json: bool) -> None:
     console.print(f"Results, summary.md and figures in [bold]{results.path}[/]")
 
 
-@click.group(context_settings=_CONTEXT)
+class _Main(click.Group):
+    """The command group, with the last-resort handler: an exception no command turned into
+    a message is a bug, reported in one line (``SWARMFORAGE_DEBUG=1``: the traceback)."""
+
+    def invoke(self, ctx: click.Context):
+        try:
+            return super().invoke(ctx)
+        except (click.exceptions.ClickException, click.exceptions.Exit, click.Abort,
+                KeyboardInterrupt):
+            raise
+        except Exception as err:
+            if os.environ.get("SWARMFORAGE_DEBUG"):
+                raise
+            text = " ".join(str(err).split()) or "no message"
+            _fail(f"{type(err).__name__}: {text} (internal error; rerun with "
+                  "SWARMFORAGE_DEBUG=1 for the traceback)", 1)
+
+
+@click.group(cls=_Main, context_settings=_CONTEXT)
 @click.version_option(__version__, prog_name="swarmforage")
 def main() -> None:
     """Simulate e-puck swarms foraging and aggregating (Loma Marconi 2019).
@@ -187,10 +233,13 @@ def run(scenario: str, rounds, out: Path | None, trials, seed, duration, workers
 @_JSON
 @_user_errors
 def rerun(results_dir: Path, out: Path, workers: int, as_json: bool) -> None:
-    """Re-make the run saved in RESULTS_DIR from its manifest into --out.
+    """Re-make the run saved in RESULTS_DIR from its manifest into --out, a new (or empty)
+    folder.
 
     Same scenarios, seeds and settings: every number comes out identical.
     """
+    if out.is_dir() and any(out.iterdir()):
+        _fail(f"{out} is not empty: rerun writes a new folder, so choose another --out", 2)
     _show(experiment.rerun(results_dir, out, workers=workers, progress=True), as_json)
 
 
@@ -299,6 +348,8 @@ def scenarios_show(name: str) -> None:
 def scenarios_copy(name: str, file: Path, force: bool) -> None:
     """Copy built-in scenario NAME to FILE, to edit and run it."""
     source = _builtin(name)
+    if file.is_dir():
+        _fail(f"{file} is a folder: give a file name, e.g. {file / (name + '.toml')}", 2)
     if file.exists() and not force:
         _fail(f"{file} exists: add --force to replace it, or choose another FILE", 2)
     shutil.copyfile(source, file)

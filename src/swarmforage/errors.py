@@ -3,6 +3,9 @@ controller that fails mid-run (``ControllerError``)."""
 
 from __future__ import annotations
 
+import errno
+from pathlib import Path
+
 
 class ConfigError(ValueError):
     """A scenario, sweep or option value that is not acceptable.
@@ -46,3 +49,36 @@ class ControllerError(RuntimeError):
     def __reduce__(self):
         """Picklable with its trial, to cross from a worker process to the runner."""
         return type(self), (str(self), self.trial)
+
+
+def read_user_text(path: str | Path, key: str) -> str:
+    """The text of a file the user named (a scenario, a sweep): a folder, unreadable or
+    non-UTF-8 bytes become a ``ConfigError`` naming the file, not a decoder traceback."""
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError as err:
+        problem = f"not UTF-8 text (byte {err.start} is 0x{err.object[err.start]:02x})"
+        allowed = "a TOML text file"
+    except IsADirectoryError:
+        problem, allowed = "is a folder", "a TOML file"
+    except OSError as err:
+        problem, allowed = f"cannot be read: {err.strerror or err}", None
+    raise ConfigError(key, problem, allowed=allowed, source=str(path))
+
+
+#: OS errors that come from the machine, not from the path a user chose: a run-time failure.
+_RUNTIME_ERRNOS = frozenset({errno.ENOSPC, errno.EIO, errno.ENOMEM, errno.EDQUOT,
+                             errno.EMFILE, errno.ENFILE})
+
+
+def os_error_status(err: OSError) -> int:
+    """Exit status of an ``OSError``: 1 when the machine failed mid-run (disk full, I/O
+    error), 2 when the path given cannot be used (missing, a file, not writable)."""
+    return 1 if err.errno in _RUNTIME_ERRNOS else 2
+
+
+def os_error_message(err: OSError) -> str:
+    """One line for an ``OSError``: the path(s) and the system's reason."""
+    reason = err.strerror or str(err)
+    paths = [str(p) for p in (err.filename, err.filename2) if p is not None]
+    return f"{' -> '.join(paths)}: {reason}" if paths else reason

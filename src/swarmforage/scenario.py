@@ -19,7 +19,7 @@ import numpy as np
 
 from . import epuck
 from .camera.spec import CameraSpec
-from .errors import ConfigError
+from .errors import ConfigError, read_user_text
 from .schema import from_mapping, option, to_mapping
 
 Pose = tuple[float, float, float]
@@ -292,7 +292,7 @@ def load_scenario(spec: str | Path) -> Scenario:
             raise ConfigError("scenario", f"{spec!s} is neither a file nor a built-in scenario",
                               allowed=", ".join(builtin_names()))
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(read_user_text(path, "scenario"))
     except tomllib.TOMLDecodeError as err:
         raise ConfigError("toml", f"not valid TOML: {err}", source=str(path)) from None
     return scenario_from_dict(resolve_file_options(data, path.parent.resolve()), str(path))

@@ -46,7 +46,7 @@ from typing import Any
 
 from ..builtin import builtin_names, builtin_path
 from ..controllers import controller_options, get_controller
-from ..errors import ConfigError
+from ..errors import ConfigError, read_user_text
 from ..scenario import Scenario, resolve_file_options, load_scenario, scenario_from_dict
 from ..schema import from_mapping, option, to_mapping
 
@@ -187,7 +187,7 @@ def load_sweep(spec: str | Path, *, trials: int | None = None,
                               allowed=", ".join(builtin_names("sweeps")))
         path = builtin_path(str(spec), "sweeps")
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(read_user_text(path, "sweep"))
     except tomllib.TOMLDecodeError as err:
         raise ConfigError("toml", f"not valid TOML: {err}", source=str(path)) from None
     given = {k: v for k, v in {"trials": trials, "seed": seed}.items() if v is not None}
