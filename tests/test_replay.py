@@ -84,7 +84,7 @@ def test_replay_command_says_what_is_wrong_with_a_bad_file(tmp_path):
     bad.write_text("not a recording")
     result = CliRunner().invoke(replay, [str(bad)])
     assert result.exit_code == 2
-    assert "cannot replay" in result.output and "Traceback" not in result.output
+    assert "is not a recording" in result.output and "Traceback" not in result.output
 
 
 def _browser_or_skip():

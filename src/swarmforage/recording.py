@@ -11,6 +11,8 @@ import json
 import os
 import re
 import tempfile
+import zipfile
+import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -104,6 +106,15 @@ def scene_meta(scenario: "Scenario", round_number: int,
     }
 
 
+#: The arrays of a recording file besides the ``blob_*`` ones.
+_ARRAYS = ("seeds", "times", "poses", "wheels", "state", "proximity", "disks_xy",
+           "collected_step", "meta")
+
+
+class RecordingError(ValueError):
+    """A file that is not a readable recording; the message says which and why."""
+
+
 @dataclass
 class Recording:
     """A recorded trial set. Arrays are ``(R, T, ...)``: recorded trials, recorded steps.
@@ -150,13 +161,27 @@ class Recording:
 
     @classmethod
     def load(cls, path: str | Path) -> "Recording":
-        with np.load(path) as data:
-            blobs = {k[5:]: data[k] for k in data.files if k.startswith("blob_")}
-            return cls(seeds=data["seeds"], times=data["times"], poses=data["poses"],
-                       wheels=data["wheels"], state=data["state"],
-                       proximity=data["proximity"], blobs=blobs, disks_xy=data["disks_xy"],
-                       collected_step=data["collected_step"],
-                       meta=json.loads(str(data["meta"])))
+        """Read a recording :meth:`save` wrote. Never unpickles (a file could run code):
+        anything else, or a damaged file, is a :class:`RecordingError`."""
+        with open(path, "rb") as file:
+            is_zip = file.read(4) == b"PK\x03\x04"
+        if not is_zip:
+            raise RecordingError(f"{path} is not a recording (the .npz files `--record` "
+                                 "writes)")
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                missing = [k for k in _ARRAYS if k not in data.files]
+                if missing:
+                    raise RecordingError(f"{path} is not a recording: it has no "
+                                         f"{', '.join(missing)}")
+                blobs = {k[5:]: data[k] for k in data.files if k.startswith("blob_")}
+                return cls(**{k: data[k] for k in _ARRAYS if k != "meta"}, blobs=blobs,
+                           meta=json.loads(str(data["meta"])))
+        except RecordingError:
+            raise
+        except (zipfile.BadZipFile, EOFError, zlib.error, ValueError) as err:
+            raise RecordingError(f"{path} is a damaged recording (cut short?): {err}"
+                                 ) from None
 
 
 class Recorder:

@@ -14,19 +14,44 @@ import click
 
 
 class InputError(click.ClickException):
-    """A problem with what the user gave (file, option): exit status 2, one line."""
+    """A problem with what the user gave (file, option): exit status 2, one line, written
+    as the main CLI writes its errors."""
 
     exit_code = 2
 
+    def show(self, file=None) -> None:
+        click.echo(f"error: {self.format_message()}", err=True, file=file)
+
 
 def _load_frames(recording: Path, trial: int, every: int):
-    from ..recording import Recording
+    from ..errors import os_error_message
+    from ..recording import Recording, RecordingError
     from .frames import TrialFrames
     try:
         frames = TrialFrames.from_recording(Recording.load(recording), trial)
         return frames.thin(every)
-    except (OSError, ValueError, KeyError, IndexError) as err:
+    except RecordingError as err:
+        raise InputError(str(err)) from None
+    except OSError as err:
+        raise InputError(f"cannot read {os_error_message(err)}") from None
+    except (ValueError, KeyError, IndexError) as err:
         raise InputError(f"cannot replay {recording}: {err}") from None
+
+
+def _check_output(output: Path) -> None:
+    """Refuse, before any work, an output file whose folder is missing or not writable (a
+    probe file that the system deletes at once; root ignores permission bits, so asking
+    ``os.access`` would not do)."""
+    import tempfile
+    folder = output.parent
+    if not folder.is_dir():
+        raise InputError(f"cannot write {output}: {folder} is not a folder"
+                         + ("" if folder.exists() else " (it does not exist)"))
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+    except OSError as err:
+        raise InputError(f"cannot write {output}: {err.strerror or err}") from None
 
 
 _recording_argument = click.argument(
@@ -37,6 +62,10 @@ _robot_option = click.option(
 _trial_option = click.option(
     "--trial", default=0, show_default=True, type=click.IntRange(min=0),
     help="which of the recording's trials (0 = the first recorded)")
+_watch_trial_option = click.option(
+    "--trial", default=0, show_default=True, type=click.IntRange(min=0),
+    help="trial number within the round, 0-based as `run` numbers them: runs the seed the "
+         "scenario gives that trial (ignored with --seed)")
 
 
 @click.command(short_help="Write an HTML replay of a recorded trial.")
@@ -51,6 +80,7 @@ def replay(recording: Path, output: Path | None, trial: int, every: int) -> None
     it needs no network)."""
     from .html import Replay
     output = output or recording.with_suffix(".html")
+    _check_output(output)
     Replay(_load_frames(recording, trial, every)).save(output)
     click.echo(f"wrote {output}")
 
@@ -86,6 +116,7 @@ def animate(recording: Path, output: Path, trial: int, fps: float, speed: float,
     if output.suffix.lower() not in VIDEO_SUFFIXES:
         raise InputError(f"{output.name}: the video must end in "
                          f"{' or '.join(VIDEO_SUFFIXES)}")
+    _check_output(output)
     frames = _load_frames(recording, trial, 1)
     if robot > frames.poses.shape[1]:
         raise InputError(f"--robot {robot}: the trial has {frames.poses.shape[1]} robot(s)")
@@ -104,7 +135,7 @@ def animate(recording: Path, output: Path, trial: int, fps: float, speed: float,
               type=click.IntRange(min=1), help="round (initial poses), 1-based")
 @click.option("--seed", default=None, type=click.IntRange(min=0),
               help="trial seed [default: the seed the scenario gives trial --trial]")
-@_trial_option
+@_watch_trial_option
 @_robot_option
 @click.option("--speed", default=1.0, show_default=True,
               type=click.FloatRange(min=0.25, max=32.0),
