@@ -20,6 +20,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import reprlib
 import shutil
 import tempfile
 from collections.abc import Callable, Iterable
@@ -93,6 +94,15 @@ def first_difference(old: Any, new: Any, key: str = "") -> tuple[str, Any, Any] 
     return next(filter(None, (first_difference(a, b, k) for k, a, b in pairs)), None)
 
 
+def _brief(value: Any) -> str:
+    """A plan value short enough for a one-line message: a list of tables by its length."""
+    if isinstance(value, list) and any(isinstance(v, dict) for v in value):
+        return f"a list of {len(value)}"
+    short = reprlib.Repr()
+    short.maxstring = short.maxother = 40
+    return short.repr(value)
+
+
 class ResultsDir:
     """One run's folder. Open it with :meth:`create` (a new or resumed run) or :meth:`open`
     (saved results)."""
@@ -118,9 +128,9 @@ class ResultsDir:
             if diff is not None:
                 key, was, asked = diff
                 raise ResultsDirError(
-                    f"{path} holds a run made with other settings ({key} is {was!r} there, "
-                    f"{asked!r} now): resume with the same options, or use --overwrite or "
-                    "another --out")
+                    f"{path} holds a run made with other settings ({key} is {_brief(was)} "
+                    f"there, {_brief(asked)} now): resume with the same options, or use "
+                    "--overwrite or another --out")
             manifest = {**old, "status": "running",
                         "resumed": [*old.get("resumed", []), manifest["started"]]}
         elif old is not None:
