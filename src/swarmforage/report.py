@@ -24,19 +24,35 @@ INTERVAL_NOTE = ("Std is the sample standard deviation (n − 1). The paper's \"
                  "percentiles (linear interpolation).")
 
 
-def _metrics(scenario: Scenario) -> dict[str, tuple[str, float]]:
+CLIPPED_NOTE = ("† mean ± std reaches past what the metric can be: shown clipped to "
+                "{low:g} – {high:g}.")
+ONE_TRIAL_NOTE = "– one trial: no standard deviation."
+
+
+def _metrics(scenario: Scenario) -> dict[str, tuple[str, float, int]]:
     """The metrics reported for ``scenario``: column -> (what it counts and when, the time
-    it is read at [s])."""
-    out = {"collected": ("disks collected by", foraging_read_time(scenario))}
+    it is read at [s], the largest value it can take). A lone robot has no aggregation
+    metric at all (not 0)."""
+    out = {"collected": ("disks collected by", foraging_read_time(scenario),
+                         scenario.disks.n)}
     if measures_aggregation(scenario):
         out["aggregated"] = (f"robots in a group of ≥ {scenario.metrics.min_group} at",
-                             scenario.run.duration)
+                             scenario.run.duration, scenario.robots.count)
     return out
 
 
+def _stats(values) -> dict:
+    """:func:`round_stats` as JSON; one trial has no std, so std and mean ± std are null."""
+    stats = round_stats(values).as_dict()
+    if stats["n"] < 2:
+        stats.update(std=None, low=None, high=None)
+    return stats
+
+
 def summary(results: Results) -> dict:
-    """JSON-ready summary: per scenario, its metrics (what each counts and the time [s] it
-    is read at) and per round each metric's trial values (in trial order) and statistics."""
+    """JSON-ready summary: per scenario, its metrics (what each counts, the time [s] it is
+    read at, its possible range ``bounds``) and per round each metric's trial values (in
+    trial order) and statistics."""
     out = []
     for name, scenario in results.scenarios.items():
         trials = results.trials[results.trials["scenario"] == name]
@@ -47,26 +63,42 @@ def summary(results: Results) -> dict:
             entry: dict = {"round": int(r)}
             for column in metrics:
                 values = group[column].to_numpy()
-                entry[column] = {"values": [int(v) for v in values],
-                                 **round_stats(values).as_dict()}
+                entry[column] = {"values": [int(v) for v in values], **_stats(values)}
             rounds.append(entry)
         out.append({"scenario": name, "robots": scenario.robots.count,
-                    "metrics": {column: {"label": label, "read_at": t}
-                                for column, (label, t) in metrics.items()},
+                    "metrics": {column: {"label": label, "read_at": t, "bounds": [0, top]}
+                                for column, (label, t, top) in metrics.items()},
                     "rounds": rounds})
     return {"seed": results.manifest["plan"]["seed"], "scenarios": out}
 
 
-def tables(summary_data: dict) -> list[tuple[str, list[tuple[str, ...]]]]:
-    """(title, rows) of one table per scenario and metric; columns as ``_HEADER``."""
+def _range(stats: dict, bounds: list[int]) -> tuple[str, bool]:
+    """The mean ± std range as shown, clipped to ``bounds``, and whether it was clipped."""
+    if stats["std"] is None:
+        return "–", False
+    low, high = max(stats["low"], bounds[0]), min(stats["high"], bounds[1])
+    clipped = (low, high) != (stats["low"], stats["high"])
+    return f"{low:.1f} – {high:.1f}" + (" †" if clipped else ""), clipped
+
+
+def tables(summary_data: dict) -> list[tuple[str, list[tuple[str, ...]], list[str]]]:
+    """(title, rows, footnotes) of one table per scenario and metric; columns as
+    ``_HEADER``. A range past the metric's bounds is clipped and marked ``†``."""
     out = []
     for sc in summary_data["scenarios"]:
         for column, info in sc["metrics"].items():
             title = f"{sc['scenario']}: {info['label']} t = {info['read_at']:g} s"
-            rows = [(str(r["round"]), str(s["n"]), f"{s['mean']:.2f}", f"{s['std']:.2f}",
-                     f"{s['low']:.1f} – {s['high']:.1f}", f"{s['p16']:.1f} – {s['p84']:.1f}")
-                    for r in sc["rounds"] for s in [r[column]]]
-            out.append((title, rows))
+            rows, clipped, single = [], False, False
+            for r in sc["rounds"]:
+                s = r[column]
+                shown, cut = _range(s, info["bounds"])
+                clipped, single = clipped or cut, single or s["std"] is None
+                rows.append((str(r["round"]), str(s["n"]), f"{s['mean']:.2f}",
+                             "–" if s["std"] is None else f"{s['std']:.2f}", shown,
+                             f"{s['p16']:.1f} – {s['p84']:.1f}"))
+            notes = ([CLIPPED_NOTE.format(low=info["bounds"][0], high=info["bounds"][1])]
+                     if clipped else []) + ([ONE_TRIAL_NOTE] if single else [])
+            out.append((title, rows, notes))
     return out
 
 
@@ -83,8 +115,10 @@ def markdown(results: Results, summary_data: dict, figures: list[Path]) -> str:
     lines = [f"# Results: {', '.join(results.scenarios)}", "",
              f"swarmforage {m['version']}, master seed {m['plan']['seed']}, started "
              f"{m['started']} on {m['host']['name']}.", "", INTERVAL_NOTE, ""]
-    for title, rows in tables(summary_data):
+    for title, rows, notes in tables(summary_data):
         lines += [f"## {title}", "", markdown_table(_HEADER, rows), ""]
+        for note in notes:
+            lines += [note, ""]
     lines += ["## Figures", ""]
     lines += [f"![{p.stem}]({FIGURES}/{p.name})" for p in figures if p.suffix == ".png"]
     if not figures:
@@ -94,8 +128,9 @@ def markdown(results: Results, summary_data: dict, figures: list[Path]) -> str:
 
 def print_summary(summary_data: dict, console: Console) -> None:
     """The summary tables in the terminal."""
-    for title, rows in tables(summary_data):
-        table = Table(*_HEADER, title=title, title_justify="left")
+    for title, rows, notes in tables(summary_data):
+        table = Table(*_HEADER, title=title, title_justify="left",
+                      caption="\n".join(notes) or None, caption_justify="left")
         for row in rows:
             table.add_row(*row)
         console.print(table)
