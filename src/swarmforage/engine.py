@@ -1,8 +1,11 @@
 """The batched step loop: sense -> decide -> act -> record, for every trial of a batch at once.
 
-One :class:`Simulation` runs ``B`` trials of one scenario round. Its stepping API has the
-shape Gymnasium users know (``reset(seeds=...)`` then ``step()``), and :meth:`Simulation.run`
-plays a whole trial duration and returns a :class:`~swarmforage.results.BatchResult`.
+One :class:`Simulation` runs ``B`` trials of one scenario round. ``reset(seeds=...)``
+returns to t = 0 and ``step()`` advances one step with the scenario's own controller (it
+takes no action and returns the observation decided on, with no reward: this is not a
+Gymnasium environment); ``sense()`` and ``act(command)`` split a step for code that drives
+the wheels itself. :meth:`Simulation.run` plays a whole trial duration and returns a
+:class:`~swarmforage.results.BatchResult`.
 """
 
 from __future__ import annotations
@@ -65,7 +68,7 @@ class Simulation:
         self._controller_factory = controller_factory
         self.reset()
 
-    # -- Gym-like stepping ---------------------------------------------------------------
+    # -- stepping -----------------------------------------------------------------------
     def reset(self, seeds: Sequence[int] | None = None) -> None:
         """Back to t = 0 (optionally with new seeds): initial poses, no disk collected."""
         if seeds is not None:

@@ -1,5 +1,7 @@
-"""Which pairs of robots (or of robots and disks) are close enough to interact: the one place
-neighbour search lives.
+"""Which pairs of robots (or of robots and disks) are close enough to interact: the numpy
+path's neighbour search (proximity, contacts, collection). The compiled kernels search with
+``cells_kernel``'s cell lists, which give the same pairs in the same order, and
+``metrics.aggregated_robots`` tests all pairs of its end-of-trial poses itself.
 
 Sensing, contacts and collection only need pairs within a short reach (proximity: 0.11 m,
 contacts: one body diameter, collection: 5 cm), so they ask for those pairs instead of
