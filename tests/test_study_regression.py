@@ -1,11 +1,16 @@
 """Statistical regression guard on the paper's study, pinned to its seeds.
 
 The per-round means below were measured on the study (both scenarios, 4 rounds x 10 trials,
-master seed 2019) before the hot path was optimised (commit 563a328). An optimisation that
-keeps every result bit for bit reproduces them exactly; one that changes floating-point
-details (summation order, transcendental implementations) makes trajectories diverge and
-the means move by sampling noise only. A mean further than the tolerance from its
-recorded value means the model's behaviour changed.
+master seed 2019) for both controller variants. ``code`` (the built-in ``paper-1robot`` /
+``paper-5robots``, what ``swarmforage reproduce`` runs) was measured with
+``swarmforage reproduce --out DIR`` at the commit that made the code the default; ``text``
+(``paper-*-text``, ``reproduce --variant text``) is the earlier default, whose baseline was
+measured before the hot path was optimised (commit 563a328) and which ``--variant text``
+still reproduces trial for trial. An optimisation that keeps every result bit for bit
+reproduces them exactly; one that changes floating-point details (summation order,
+transcendental implementations) makes trajectories diverge and the means move by sampling
+noise only. A mean further than the tolerance from its recorded value means the model's
+behaviour changed.
 """
 
 from __future__ import annotations
@@ -18,14 +23,24 @@ from swarmforage.metrics import aggregated_robots
 
 #: (scenario, round): (mean collected by 60 s, its sample std, mean aggregated, its std).
 BASELINE = {
-    ("paper-1robot", 1): (13.90, 0.99, 0.00, 0.00),
-    ("paper-1robot", 2): (12.00, 1.41, 0.00, 0.00),
-    ("paper-1robot", 3): (13.10, 1.52, 0.00, 0.00),
-    ("paper-1robot", 4): (10.90, 2.47, 0.00, 0.00),
-    ("paper-5robots", 1): (38.40, 1.43, 4.00, 1.05),
-    ("paper-5robots", 2): (38.00, 1.89, 4.10, 1.29),
-    ("paper-5robots", 3): (38.50, 1.43, 3.10, 1.60),
-    ("paper-5robots", 4): (37.50, 1.78, 3.30, 0.67),
+    # code variant (the default)
+    ("paper-1robot", 1): (13.90, 1.37, 0.00, 0.00),
+    ("paper-1robot", 2): (12.60, 1.51, 0.00, 0.00),
+    ("paper-1robot", 3): (13.20, 1.81, 0.00, 0.00),
+    ("paper-1robot", 4): (11.60, 1.43, 0.00, 0.00),
+    ("paper-5robots", 1): (37.70, 0.95, 3.10, 1.29),
+    ("paper-5robots", 2): (37.70, 1.42, 3.00, 1.63),
+    ("paper-5robots", 3): (37.70, 2.31, 2.70, 1.77),
+    ("paper-5robots", 4): (37.50, 2.64, 2.20, 1.03),
+    # text variant
+    ("paper-1robot-text", 1): (13.90, 0.99, 0.00, 0.00),
+    ("paper-1robot-text", 2): (12.00, 1.41, 0.00, 0.00),
+    ("paper-1robot-text", 3): (13.10, 1.52, 0.00, 0.00),
+    ("paper-1robot-text", 4): (10.90, 2.47, 0.00, 0.00),
+    ("paper-5robots-text", 1): (38.40, 1.43, 4.00, 1.05),
+    ("paper-5robots-text", 2): (38.00, 1.89, 4.10, 1.29),
+    ("paper-5robots-text", 3): (38.50, 1.43, 3.10, 1.60),
+    ("paper-5robots-text", 4): (37.50, 1.78, 3.30, 0.67),
 }
 TRIALS = 10
 
@@ -36,7 +51,8 @@ def tolerance(std: float) -> float:
     return max(1.0, 3.0 * std * np.sqrt(2.0 / TRIALS))
 
 
-@pytest.mark.parametrize("name", ["paper-1robot", "paper-5robots"])
+@pytest.mark.parametrize("name", ["paper-1robot", "paper-5robots", "paper-1robot-text",
+                                  "paper-5robots-text"])
 def test_study_per_round_means_stay_within_tolerance(name):
     sc = load_scenario(name)
     for r in sc.round_numbers:

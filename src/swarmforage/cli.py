@@ -136,20 +136,27 @@ def main() -> None:
 
 
 @main.command(short_help="The paper's study: both scenarios, 4 x 10 trials.")
-@click.option("--out", type=click.Path(path_type=Path), default=experiment.PAPER_OUT,
-              show_default=True, help="Results folder of the run.")
+@click.option("--out", type=click.Path(path_type=Path), help="Results folder of the run "
+              "(default: results/paper; with --variant text: results/paper-text).")
+@click.option("--variant", type=click.Choice(sorted(experiment.PAPER_VARIANTS)),
+              default="code", show_default=True,
+              help="code: the controller as the paper's appendix listing runs it (which "
+                   "produced its numbers); text: as its prose states it (paper-1robot-text, "
+                   "paper-5robots-text). Both use the same trial seeds.")
 @_run_options
 @_user_errors
-def reproduce(out: Path, trials, seed, duration, workers, resume, overwrite, csv, no_figures,
-              record, record_every, as_json) -> None:
+def reproduce(out: Path | None, variant, trials, seed, duration, workers, resume, overwrite, csv,
+              no_figures, record, record_every, as_json) -> None:
     """Reproduce the paper's study: both scenarios, 4 rounds x 10 trials.
 
     Scenario 1 (paper-1robot): one robot forages for 60 s. Scenario 2 (paper-5robots): five
-    robots forage for 60 s, then aggregate until 120 s. Writes the manifest, per-trial
-    Parquet tables, the collection time series, summary.md and the figures into --out, and
-    prints the per-round summary.
+    robots forage for 60 s, then aggregate until 120 s. The controller is the appendix
+    code's (--variant text: the paper's text). Writes the manifest, per-trial Parquet
+    tables, the collection time series, summary.md and the figures into --out, and prints
+    the per-round summary.
     """
-    _show(experiment.reproduce(out, trials=trials, seed=seed, duration=duration,
+    _show(experiment.reproduce(out, variant=variant, trials=trials, seed=seed,
+                               duration=duration,
                                workers=workers, resume=resume, overwrite=overwrite, csv=csv,
                                figures=not no_figures,
                                record=RecordRequest.parse(record, record_every),

@@ -52,7 +52,7 @@ class Simulation:
         self.scenario = scenario
         self.round_number = round_number
         if seeds is None:
-            seeds = trial_seeds(scenario.run.seed, scenario.name, round_number,
+            seeds = trial_seeds(scenario.run.seed, scenario.seed_name, round_number,
                                 scenario.run.trials)
         self.seeds = np.asarray(seeds, dtype=np.int64).reshape(-1)
         self.trial_ids = (np.arange(self.seeds.size) if trial_ids is None

@@ -38,10 +38,15 @@ from .rng import trial_seeds
 from .scenario import Scenario, load_scenario, scenario_from_dict
 from .storage import ResultsDir, Results, slug
 
-#: The paper's study: scenario 1 (one robot) and scenario 2 (five robots).
-PAPER_SCENARIOS = ("paper-1robot", "paper-5robots")
-#: Where :func:`reproduce` writes by default.
-PAPER_OUT = Path("results/paper")
+#: The paper's study, scenario 1 (one robot) and scenario 2 (five robots), per controller
+#: variant: ``code`` (the appendix listing, which produced the paper's numbers; the default)
+#: or ``text`` (the paper's prose). Both variants of a scenario share their trial seeds.
+PAPER_VARIANTS = {"code": ("paper-1robot", "paper-5robots"),
+                  "text": ("paper-1robot-text", "paper-5robots-text")}
+#: The study as :func:`reproduce` runs it by default.
+PAPER_SCENARIOS = PAPER_VARIANTS["code"]
+#: Where :func:`reproduce` writes by default, per variant.
+PAPER_OUT = {"code": Path("results/paper"), "text": Path("results/paper-text")}
 #: Most trials simulated together: bounds memory, and what a kill can lose per worker.
 MAX_BATCH = 64
 #: Worker progress is reported every this many steps (a queue message per step is too many).
@@ -107,7 +112,7 @@ def plan(scenarios: Sequence[Scenario], record: RecordRequest | None = None) -> 
         for r in sc.round_numbers:
             for start in range(0, sc.run.trials, MAX_BATCH):
                 trials = range(start, min(start + MAX_BATCH, sc.run.trials))
-                seeds = trial_seeds(sc.run.seed, sc.name, r, trials)
+                seeds = trial_seeds(sc.run.seed, sc.seed_name, r, trials)
                 spec = None if record is None else record.spec_for(list(trials))
                 batches.append(Batch(sc, r, trials, seeds, spec))
     return batches
@@ -275,12 +280,18 @@ def run_experiment(scenarios: ScenarioLike | Sequence[ScenarioLike], out: str | 
     return results
 
 
-def reproduce(out: str | Path = PAPER_OUT, *, trials: int | None = None,
-              seed: int | None = None, duration: float | None = None,
-              **options) -> Results:
+def reproduce(out: str | Path | None = None, *, variant: str = "code",
+              trials: int | None = None, seed: int | None = None,
+              duration: float | None = None, **options) -> Results:
     """The paper's study: both scenarios, 4 rounds x 10 trials (``trials`` per round),
-    into ``out``. Other keyword arguments as :func:`run_experiment`."""
-    return run_experiment(list(PAPER_SCENARIOS), out, trials=trials, seed=seed,
+    into ``out`` (None: :data:`PAPER_OUT` of the variant), with the controller
+    ``variant`` (:data:`PAPER_VARIANTS`). Other keyword arguments as
+    :func:`run_experiment`."""
+    if variant not in PAPER_VARIANTS:
+        raise ConfigError("variant", f"{variant!r} is not a variant of the study",
+                          allowed=", ".join(PAPER_VARIANTS), source="--variant")
+    return run_experiment(list(PAPER_VARIANTS[variant]), PAPER_OUT[variant] if out is None
+                          else out, trials=trials, seed=seed,
                           duration=duration, **options)
 
 

@@ -171,6 +171,9 @@ class RunSpec:
     rounds: tuple[int, ...] | None = option(None, low=1,
                                             help="rounds to run (1-based); omit for all")
     seed: int = option(2019, low=0, help="master seed from which every trial seed derives")
+    seed_name: str | None = option(None, help="name the trial seeds derive from instead of "
+                                   "the scenario's name (variants of one study share "
+                                   "their trials' seeds); omit for the name")
 
 
 @dataclass(frozen=True)
@@ -244,6 +247,11 @@ class Scenario:
         from .layout import random_poses
         return random_poses(self.robots.count, self.robots.radius, self.arena.half,
                             self.robots.seed, round_index)
+
+    @property
+    def seed_name(self) -> str:
+        """The name trial seeds derive from: ``run.seed_name``, else the scenario's name."""
+        return self.run.seed_name or self.name
 
     @property
     def round_numbers(self) -> tuple[int, ...]:

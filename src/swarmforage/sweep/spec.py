@@ -26,9 +26,11 @@ of axis values, before anything runs. Rules that keep every cell a plain scenari
   (:func:`~swarmforage.rng.trial_seeds`), so a trial's seed depends only on the master
   seed, the cell's parameters, the round and the trial index: never on how the sweep is cut
   into tasks or where they run, and ``swarmforage run`` on the cell's scenario reproduces
-  the cell's trials bit for bit.
-- ``name``, ``description``, ``run.trials`` and ``run.seed`` belong to the sweep (its name
-  and top-level ``trials`` and ``seed``), so ``set`` and ``axes`` cannot give them.
+  the cell's trials bit for bit. (A base's ``run.seed_name`` is dropped: cells of one base
+  must not share seeds.)
+- ``name``, ``description``, ``run.trials``, ``run.seed`` and ``run.seed_name`` belong to
+  the sweep (its name and top-level ``trials`` and ``seed``; cells seed from their own
+  names), so ``set`` and ``axes`` cannot give them.
 - Controller file options (a Lua script) in ``set`` or ``axes`` are relative to the sweep
   file, as those of a scenario file are relative to it; the cell id keeps them as written.
 """
@@ -52,7 +54,8 @@ from ..schema import from_mapping, option, to_mapping
 
 #: Scenario keys the sweep itself owns, and where to give them instead.
 RESERVED = {"name": "the sweep's name", "description": "the sweep's description",
-            "run.trials": "the sweep's top-level trials", "run.seed": "the sweep's seed"}
+            "run.trials": "the sweep's top-level trials", "run.seed": "the sweep's seed",
+            "run.seed_name": "nothing: a cell's trials seed from the cell's own name"}
 #: A sweep that sets the count key drops the base's explicit layout key (module docstring).
 _LAYOUTS = {"robots.count": "robots.rounds", "disks.count": "disks.positions"}
 
@@ -273,7 +276,8 @@ def _cell(index: int, values: dict[str, Any], base: Scenario, spec: SweepSpec,
     for key, value in overrides.items():
         _put(data, key, value)
     data = resolve_file_options(data, folder)  # the base's own paths are absolute already
-    data["run"] = {**data["run"], "trials": spec.trials or base.run.trials,
+    data["run"] = {**{k: v for k, v in data["run"].items() if k != "seed_name"},
+                   "trials": spec.trials or base.run.trials,
                    "seed": base.run.seed if spec.seed is None else spec.seed}
     try:
         scenario = scenario_from_dict(data)

@@ -136,7 +136,7 @@ def watch(scenario: str, round_number: int, seed: int | None, trial: int, robot:
             "open it in a browser instead: `swarmforage replay RECORDING -o trial.html` "
             "(or `swarmforage animate RECORDING -o trial.mp4` for a video).")
     if seed is None:
-        seed = int(trial_seeds(sc.run.seed, sc.name, round_number, [trial])[0])
+        seed = int(trial_seeds(sc.run.seed, sc.seed_name, round_number, [trial])[0])
     open_window(sc, round_number, seed, robot=robot - 1, speed=speed)
 
 
