@@ -1,4 +1,5 @@
-"""``python -m swarmforage.lua check SCRIPT``, until ``lua-check`` is in the main CLI."""
+"""``python -m swarmforage.lua check SCRIPT``: the same check as ``swarmforage lua-check``
+(sim names used and supported, calls the sandbox refuses, syntax), without the main CLI."""
 
 from __future__ import annotations
 

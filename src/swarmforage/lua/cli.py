@@ -1,10 +1,13 @@
 """``lua-check``: the click command the main CLI registers (``swarmforage lua-check SCRIPT``).
 
-Exit status 0 when the script compiles and every ``sim`` name it uses is supported, 1
-otherwise, so a script can be checked in CI before any run.
+Exit status 0 when the script compiles, every ``sim`` name it uses is supported and the
+sandbox refuses none of its calls; 1 otherwise, so a script can be checked in CI before any
+run; 2 when SCRIPT is not a Lua text file (a scenario's TOML, say).
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import click
 
@@ -13,9 +16,21 @@ from .check import lua_check as check_script
 
 @click.command("lua-check")
 @click.argument("script", type=click.Path(exists=True, dir_okay=False))
-def lua_check(script: str) -> None:
-    """List the sim.* calls SCRIPT (a V-REP child script) makes and which are supported."""
-    report = check_script(script)
+@click.option("--trusted", is_flag=True,
+              help="check the script as controller.options.trusted = true runs it: the "
+                   "sandbox's refusals are not reported")
+def lua_check(script: str, trusted: bool) -> None:
+    """List the sim.* calls SCRIPT (a V-REP child script) makes and which are supported,
+    and the calls swarmforage's Lua sandbox refuses."""
+    if Path(script).suffix.lower() == ".toml":
+        click.echo(f"error: {script} is a scenario (TOML), not a Lua script; check the file "
+                   "its controller.options.script names", err=True)
+        raise SystemExit(2)
+    try:
+        report = check_script(script, trusted=trusted)
+    except UnicodeDecodeError:
+        click.echo(f"error: {script} is not a text file (a Lua script is text)", err=True)
+        raise SystemExit(2) from None
     click.echo(report.format())
     if not report.ok:
         raise SystemExit(1)
