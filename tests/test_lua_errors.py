@@ -82,9 +82,15 @@ def test_wrong_kind_of_object(tmp_path):
 
 
 def test_syntax_error_is_reported_before_any_step(tmp_path):
-    error, script = run(tmp_path, "x = 1\nif x then\n  y = = 2\nend\n")
-    assert (error.script, error.line, error.robot, error.trial) == (script, 3, None, None)
-    assert "unexpected symbol near '='" in error.message
+    """Caught when the scenario is validated (tests/test_lua_sandbox.py), and again when the
+    controller is built, for a script that changed since."""
+    script = tmp_path / "robot.lua"
+    script.write_text("x = 1\n")
+    scenario = make_scenario([(0.0, 0.0, 0.0)], [], duration=0.5, controller={
+        "name": "vrep-lua", "options": {"script": str(script)}})
+    script.write_text("x = 1\nif x then\n  y = = 2\nend\n")
+    with pytest.raises(ConfigError, match="robot.lua:3: unexpected symbol near '='"):
+        Simulation(scenario, 1, [5])
 
 
 def test_a_step_that_never_yields_is_stopped(tmp_path):

@@ -19,7 +19,7 @@ from ..controllers import register
 from ..controllers.base import Action, Controller, ControllerContext, Observation
 from ..errors import ConfigError
 from ..schema import option
-from .api import RobotScript, check_compiles
+from .api import RobotScript, compile_error
 from .check import detect_style
 
 
@@ -35,15 +35,33 @@ class VrepLuaOptions:
     max_instructions: int = option(100_000_000, low=1000, high=10**12,
                                    help="a script that runs this many Lua instructions in "
                                         "one step without yielding stops with an error "
-                                        "(V-REP would hang)")
+                                        "(V-REP would hang); the default stops a runaway "
+                                        "loop in about a second")
+    max_memory_mb: int = option(64, low=1, high=65536,
+                                help="memory each robot's Lua state may use [MB]; an "
+                                     "allocation beyond it is a Lua 'not enough memory' "
+                                     "error")
+    trusted: bool = option(False,
+                           help="run the script with the full Lua library (files, processes, "
+                                "native code, debug) instead of the sandbox: only for a "
+                                "script you trust; it can then lift the limits itself")
     log_lines: int = option(1000, low=0, high=10**7,
                             help="last lines of print / sim.addStatusbarMessage kept per "
                                  "robot (VrepLua.logs, and in a LuaScriptError)")
 
     def check(self, key: str) -> None:
+        """The script exists and compiles, so a broken script fails before any run."""
         if not Path(self.script).is_file():
             raise ConfigError(f"{key}.script", f"{self.script} is not a file",
                               allowed="a Lua file (relative to the scenario file)")
+        try:
+            problem = compile_error(Path(self.script).read_text(), Path(self.script).name)
+        except UnicodeDecodeError:
+            problem = "not a text file"
+        if problem is not None:
+            raise ConfigError(f"{key}.script", f"{self.script} does not compile: {problem}",
+                              allowed="a Lua 5.1 text script that compiles; "
+                                      "swarmforage lua-check SCRIPT checks one")
 
 
 def pack_observation(obs: Observation) -> list[list[list[float]]]:
@@ -75,8 +93,7 @@ class VrepLua(Controller):
 
     def __init__(self, options: VrepLuaOptions, context: ControllerContext) -> None:
         super().__init__(options, context)
-        source = Path(options.script).read_text()
-        check_compiles(source, options.script)
+        source = Path(options.script).read_text()  # compiles: checked with the options
         style = detect_style(source)
         if options.script_type == "threaded":
             style = "threaded"
@@ -92,6 +109,7 @@ class VrepLua(Controller):
             source, options.script, style, trial=b, robot=n, robots=robots,
             trial_seed=int(context.rng.seeds[b]), resolution=context.camera.resolution,
             dt=context.dt, max_instructions=options.max_instructions,
+            max_memory=options.max_memory_mb * 2**20, trusted=options.trusted,
             log_lines=options.log_lines,
             foreign=lambda other, b=b: self._rows[b][other],
             foreign_wheel=lambda other, side, v, b=b: self._set_wheel(b, other, side, v))

@@ -17,17 +17,18 @@ from .objects import robot_suffix
 
 #: "file:line: message", the form of a Lua error raised with a location.
 _LOCATED = re.compile(r"^(?P<file>[^\n]+?):(?P<line>\d+): (?P<message>.*)$", re.DOTALL)
-#: Frames of swarmforage's own API file, which say nothing about the script.
-_API_FILE = "swarmforage/sim.lua:"
+#: Frames of swarmforage's own API and sandbox files, which say nothing about the script.
+_API_FILES = ("swarmforage/sim.lua:", "swarmforage/sandbox.lua:")
 
 
 def clean_traceback(raw: str, traceback: str) -> str:
-    """Lua's traceback without the repeated message and without swarmforage's API frames
+    """Lua's traceback without the repeated message and without swarmforage's own frames
     (the script's top level is called 'chunk' there; Lua calls it 'main chunk')."""
     if traceback.startswith(raw):
         traceback = traceback[len(raw):].lstrip("\n")
     lines = [line.replace("in function 'chunk'", "in main chunk")
-             for line in traceback.splitlines() if _API_FILE not in line]
+             for line in traceback.splitlines()
+             if not any(api in line for api in _API_FILES)]
     return "\n".join(lines)
 
 

@@ -1,15 +1,32 @@
 -- The V-REP 3.6 child-script API (`sim`) for one e-puck, backed by swarmforage's world.
 --
--- swarmforage.lua.api runs this file in each robot's own Lua state (LuaJIT, Lua 5.1), before the robot's
--- script, with one argument: a config table (constants of the scene and callbacks into
--- Python). It returns the driver that Python calls once per simulation step. Sensor data
+-- swarmforage.lua.api runs this file in each robot's own Lua state (LuaJIT, Lua 5.1), after
+-- sandbox.lua and before the robot's script, with one argument: a config table (constants of
+-- the scene, callbacks into Python, and sandbox.lua's box, whose `env` is the script's global
+-- table). It returns the driver that Python calls once per simulation step. Sensor data
 -- arrive with each step as a flat array (8 proximity readings, then 7 values per blob), so
 -- a step costs one call from Python into Lua and the API itself runs in Lua. Errors raised
 -- here use level 2 (or 3 from helpers) so that they name the script's own file and line.
 
 local cfg = ...
-local py = cfg.py
-local floor, format = math.floor, string.format
+local box = cfg.box
+local ENV = box.env  -- the script's globals: the API goes there
+local floor, format, match, sub = math.floor, string.format, string.match, string.sub
+local pcall, tostring = box.pcall, tostring  -- pcall: the driver's own, never re-raising
+
+-- Python's callbacks, called so that a Python exception never reaches the script as an
+-- object (it would lead to Python's internals): sim.lua checks their arguments, so a failure
+-- is Python being interrupted, and the step stops (Python keeps any other exception).
+local py = {}
+local function from_python(ok, ...)
+  if not ok then box.interrupt() end
+  return ...
+end
+for name, f in pairs(cfg.py) do
+  py[name] = function(...) return from_python(pcall(f, ...)) end
+end
+-- print and status bar lines longer than this are cut (the log is kept in Python).
+local LOG_CHARS = cfg.log_chars
 
 local RES = cfg.resolution
 local FIRST, STRIDE, ROBOTS, OWN = cfg.first_handle, cfg.stride, cfg.robots, cfg.robot
@@ -23,10 +40,10 @@ local now, state = 0, nil  -- state is nil until the first step
 local own = {}            -- this step's sensor data of the script's own robot
 local foreign = {}        -- other robots' data fetched this step, by robot index
 local command = {}        -- wheel targets set this step: command[1] left, command[2] right
-local BUDGET = cfg.max_instructions / cfg.hook_every
-local budget, thread = BUDGET, nil
+local thread = nil
 
-sim = {}
+local sim = {}
+ENV.sim = sim
 
 -- Handles ----------------------------------------------------------------------------------
 local function suffix(robot)
@@ -180,11 +197,12 @@ function sim.getSimulationTime() return now end
 function sim.getSimulationTimeStep() return cfg.dt end
 function sim.getSimulationState() return state or STATE.simulation_advancing_firstafterstop end
 
+local running, yield = coroutine.running, box.yield
 function sim.switchThread()
-  if thread == nil or coroutine.running() ~= thread then
+  if thread == nil or running() ~= thread then
     error('sim.switchThread: can only be called from a threaded script', 2)
   end
-  coroutine.yield()
+  yield()
   return 1
 end
 
@@ -193,15 +211,18 @@ function sim.setThreadSwitchTiming(ms) return 1 end
 function sim.setThreadAutomaticSwitch(automatic) return 1 end
 
 -- Output -----------------------------------------------------------------------------------
+local function log(text) py.log(sub(text, 1, LOG_CHARS)) end
+
 function sim.addStatusbarMessage(message)
-  py.log(tostring(message))
+  log(tostring(message))
   return 1
 end
 
-function print(...)
+local concat = table.concat
+function ENV.print(...)
   local parts = {}
   for i = 1, select('#', ...) do parts[i] = tostring((select(i, ...))) end
-  py.log(table.concat(parts, '\t'))
+  log(concat(parts, '\t'))
 end
 
 -- Constants, old names and the unsupported-call error -----------------------------------------
@@ -213,18 +234,21 @@ local supported_text = table.concat(supported, ', ')
 for name, value in pairs(STATE) do sim[name] = value end
 for name, f in pairs(sim) do
   if type(f) == 'function' then
-    _G['sim' .. name:sub(1, 1):upper() .. name:sub(2)] = f  -- simGetObjectHandle (V-REP < 3.5)
+    ENV['sim' .. name:sub(1, 1):upper() .. name:sub(2)] = f  -- simGetObjectHandle (V-REP < 3.5)
   else
-    _G['sim_' .. name] = f                                   -- sim_simulation_advancing_running
+    ENV['sim_' .. name] = f                                   -- sim_simulation_advancing_running
   end
 end
 
-setmetatable(sim, {__index = function(_, key)
+setmetatable(sim, {__metatable = false, __index = function(_, key)
   error(format('sim.%s is not supported by swarmforage (supported: %s)', tostring(key),
                supported_text), 2)
 end})
-setmetatable(_G, {__index = function(_, key)
-  if type(key) == 'string' and key ~= 'sim_call_type' and (key:match('^sim%u') or key:match('^sim_')) then
+local REFUSED = not cfg.trusted and box.REFUSED_GLOBALS or {}
+setmetatable(ENV, {__metatable = false, __index = function(_, key)
+  if type(key) ~= 'string' then return nil end
+  if REFUSED[key] then error(box.refusal(key), 2) end
+  if key ~= 'sim_call_type' and (match(key, '^sim%u') or match(key, '^sim_')) then
     error(format('%s is not supported by swarmforage (supported: %s)', key, supported_text), 2)
   end
 end})
@@ -252,7 +276,8 @@ end
 
 reseed(unpack(cfg.seed))
 
-function math.random(m, n)  -- Lua 5.1's contract: [0, 1), [1, m] or [m, n]
+local math_, os_ = ENV.math, ENV.os
+function math_.random(m, n)  -- Lua 5.1's contract: [0, 1), [1, m] or [m, n]
   local u = uniform()
   if m == nil then return u end
   if n == nil then m, n = 1, m end
@@ -261,34 +286,42 @@ function math.random(m, n)  -- Lua 5.1's contract: [0, 1), [1, m] or [m, n]
   return m + floor(u * (n - m + 1))
 end
 
-function math.randomseed(x) reseed(py.seed(x)) end
+local huge = math.huge
+function math_.randomseed(x)
+  local seed = tonumber(x)
+  if x ~= nil and (seed == nil or seed ~= seed or seed == huge or seed == -huge) then
+    error("bad argument #1 to 'randomseed' (a finite number expected)", 2)
+  end
+  reseed(py.seed(seed))
+end
 
-local real_time, real_date = os.time, os.date
-function os.time(t) if t == nil then return floor(now) end return real_time(t) end
-function os.clock() return now end
-function os.date(fmt, t) return real_date(fmt, t or os.time()) end
-function os.exit() error('os.exit is not supported by swarmforage (it would end the whole run)', 2) end
+local real_time, real_date = box.time, box.date
+local function time(t) if t == nil then return floor(now) end return real_time(t) end
+os_.time = time
+function os_.clock() return now end
+function os_.date(fmt, t) return real_date(fmt, t or time()) end
+function os_.exit() error('os.exit is not supported by swarmforage (it would end the whole run)', 2) end
 
 -- The driver: script styles, instruction budget, steps ---------------------------------------
 local driver, chunk, style = {}, nil, nil
 local ended = false
 
-local function count_hook()
-  budget = budget - 1
-  if budget < 0 then
-    error(format('the script ran more than %d Lua instructions in one simulation step without ' ..
-                 'giving control back (sim.switchThread() in a threaded script)',
-                 cfg.max_instructions), 2)
-  end
+-- An error value as text: a script's error object may have a __tostring that fails or runs
+-- away, and nothing of the script may run outside a protected call.
+local function text(e)
+  local ok, s = pcall(tostring, e)
+  if ok and type(s) == 'string' then return s end
+  return '(an error object whose __tostring failed)'
 end
-debug.sethook(count_hook, '', cfg.hook_every)  -- LuaJIT: for every coroutine
 
-local function failure(message, traceback) return 2, nil, nil, tostring(message), traceback end
+local function failure(message, traceback) return 2, nil, nil, text(message), traceback end
 
+local traceback, xpcall = box.traceback, box.xpcall
+-- Lua 5.1 calls no handler for a memory error, hence the error itself as the fallback.
 local function protected(f)
   local report
-  local ok = xpcall(f, function(e) report = {e, debug.traceback(tostring(e), 2)} end)
-  if not ok then return report end
+  local ok, err = xpcall(f, function(e) report = {e, traceback(text(e), 2)} end)
+  if not ok then return report or {err, ''} end
 end
 
 -- One phase of a non-threaded script: a sysCall_* function, or the whole chunk with
@@ -296,32 +329,33 @@ end
 local function phase(callback, call_type)
   return protected(function()
     if style == 'call-type' then
-      sim_call_type = call_type
+      ENV.sim_call_type = call_type
       chunk()
     else
-      local f = rawget(_G, callback)
+      local f = rawget(ENV, callback)
       if f then f() end
     end
   end)
 end
 
--- The controller has compiled the script once already (api.compile_error).
+-- The controller has compiled the script once already (api.compile_error); text only.
 function driver.load(source, chunkname, script_style)
-  chunk, style = assert(loadstring(source, chunkname)), script_style
+  chunk, style = assert(box.load(source, chunkname)), script_style
 end
 
+local co_status = coroutine.status
 local function resume()
-  local ok, err = coroutine.resume(thread)
-  if not ok then return failure(err, debug.traceback(thread, tostring(err))) end
-  if coroutine.status(thread) == 'dead' then ended = true end
+  local ok, err = box.resume(thread)
+  if not ok then return failure(err, traceback(thread, text(err))) end
+  if co_status(thread) == 'dead' then ended = true end
 end
 
 local function run_step(first)
   if style == 'threaded' then
     if first then
-      thread = coroutine.create(function()
+      thread = box.create(function()
         chunk()
-        local main = rawget(_G, 'sysCall_threadmain')
+        local main = rawget(ENV, 'sysCall_threadmain')
         if main then main() end
       end)
     end
@@ -338,9 +372,15 @@ local function run_step(first)
   if report then return failure(report[1], report[2]) end
 end
 
+-- A step's result as Python reads it: Ctrl-C (status 3) wins over what the step returned.
+local function ended_step(status, left, right, message, traceback)
+  if box.end_step() then return 3, nil, nil, box.INTERRUPTED, '' end
+  return status, left, right, message, traceback
+end
+
 -- Called by Python every step with the time and the robot's sensor data;
--- returns status (0 running, 1 ended, 2 error), left and right targets set this step (or
--- nil), and for an error its message and traceback.
+-- returns status (0 running, 1 ended, 2 error, 3 interrupted), left and right targets set
+-- this step (or nil), and for an error its message and traceback.
 function driver.step(t, ...)
   local first = state == nil
   now = t
@@ -348,26 +388,26 @@ function driver.step(t, ...)
           or STATE.simulation_advancing_running
   own, foreign, command = {...}, {}, {}
   if ended then return 1, nil, nil, nil, nil end
-  budget = BUDGET
+  box.begin_step()
   local status, _, _, message, traceback = run_step(first)
-  if status then return status, nil, nil, message, traceback end
-  return ended and 1 or 0, command[1], command[2], nil, nil
+  if status then return ended_step(status, nil, nil, message, traceback) end
+  return ended_step(ended and 1 or 0, command[1], command[2], nil, nil)
 end
 
 -- Called once when the run ends: a threaded script sees simulation_advancing_abouttostop
 -- for one more resume; then sysCall_cleanup (or the cleanup call type) runs.
 function driver.finish()
   state = STATE.simulation_advancing_abouttostop
-  budget = BUDGET
+  box.begin_step()
   if style == 'threaded' then
     if thread and not ended then
       local status, _, _, message, traceback = resume()
-      if status then return status, nil, nil, message, traceback end
+      if status then return ended_step(status, nil, nil, message, traceback) end
     end
   end
   local report = phase('sysCall_cleanup', STATE.childscriptcall_cleanup)
-  if report then return failure(report[1], report[2]) end
-  return 1, nil, nil, nil, nil
+  if report then return ended_step(failure(report[1], report[2])) end
+  return ended_step(1, nil, nil, nil, nil)
 end
 
 return driver
