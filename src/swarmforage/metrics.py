@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
 
 from .results import BatchResult
 from .scenario import Scenario
@@ -26,8 +27,10 @@ def aggregated_robots(poses: np.ndarray, radius: float, gap: float,
     """``(B,)`` number of robots in a group of at least ``min_group`` robots.
 
     ``poses``: ``(B, N, 2+)`` x, y [m] (heading ignored); two robots are neighbours when
-    their body gap, centre distance - 2 * ``radius`` [m], is at most ``gap`` [m]. All trials
-    go through one ``connected_components`` call on a block-diagonal graph (no Python loop).
+    their body gap, centre distance - 2 * ``radius`` [m], is at most ``gap`` [m]. Candidate
+    pairs come from a k-d tree per trial (memory grows with the pairs, not N^2: a million
+    robots fit), each is then tested exactly as the definition says, and all trials go
+    through one ``connected_components`` call on a block-diagonal graph.
 
     >>> p = np.array([[[0, 0], [0.08, 0], [1, 1]]], dtype=float)
     >>> aggregated_robots(p, radius=0.037, gap=0.05, min_group=2)
@@ -35,13 +38,28 @@ def aggregated_robots(poses: np.ndarray, radius: float, gap: float,
     """
     xy = np.asarray(poses, dtype=np.float64)[..., :2]
     batch, n = xy.shape[:2]
-    centre = np.linalg.norm(xy[:, :, None, :] - xy[:, None, :, :], axis=-1)
-    near = np.triu(centre - 2.0 * radius <= gap, k=1)
-    b, i, j = np.nonzero(near)
+    b, i, j = _close_pairs(xy, radius, gap)
     graph = coo_matrix((np.ones(b.size), (b * n + i, b * n + j)), shape=(batch * n,) * 2)
     _, labels = connected_components(graph, directed=False)
     sizes = np.bincount(labels)[labels].reshape(batch, n)
     return (sizes >= min_group).sum(axis=1)
+
+
+def _close_pairs(xy: np.ndarray, radius: float, gap: float
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pairs ``(b, i, j)``, ``i < j``, of trial ``b`` with ``|p_i - p_j| - 2 radius <= gap``.
+    The tree's search radius is padded a little so that rounding in its own distance
+    never drops a pair the exact test keeps."""
+    reach = max(gap + 2.0 * radius, 0.0)
+    reach = reach * (1.0 + 1e-9) + 1e-12
+    found = [cKDTree(trial).query_pairs(reach, output_type="ndarray") for trial in xy]
+    b = np.concatenate([np.full(len(p), t, dtype=np.intp) for t, p in enumerate(found)]
+                       + [np.empty(0, dtype=np.intp)])
+    ij = np.concatenate([p.reshape(-1, 2).astype(np.intp) for p in found]
+                        + [np.empty((0, 2), dtype=np.intp)])
+    i, j = ij[:, 0], ij[:, 1]
+    near = np.linalg.norm(xy[b, i] - xy[b, j], axis=-1) - 2.0 * radius <= gap
+    return b[near], i[near], j[near]
 
 
 @dataclass(frozen=True)
