@@ -8,9 +8,7 @@ readings and camera blobs of the trials it is asked for, every ``every`` steps.
 from __future__ import annotations
 
 import json
-import os
 import re
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -18,6 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .atomic import write_atomic
 from .camera.spec import BlobObservation
 from .errors import ConfigError
 
@@ -138,15 +137,7 @@ class Recording:
                   "disks_xy": self.disks_xy, "collected_step": self.collected_step,
                   "meta": np.array(json.dumps(self.meta))}
         arrays.update({f"blob_{k}": v for k, v in self.blobs.items()})
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".npz")
-        os.close(fd)
-        try:
-            np.savez_compressed(tmp, **arrays)
-            os.replace(tmp, path)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-        return path
+        return write_atomic(path, lambda tmp: np.savez_compressed(tmp, **arrays), ".npz")
 
     @classmethod
     def load(cls, path: str | Path) -> "Recording":

@@ -10,6 +10,7 @@ from matplotlib import animation, rcParams
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from rich.progress import Progress
 
+from ..atomic import write_atomic
 from .frames import TrialFrames
 from .gif import PaletteGifWriter
 from .mplview import ArenaView
@@ -38,7 +39,8 @@ def animate(frames: TrialFrames, path: str | Path, *, fps: float = 10.0, speed: 
     The video plays ``speed`` simulated seconds per second at ``fps`` frames per second,
     from ``start`` to ``end`` [s] of simulated time; ``robot`` (0-based) is the one whose
     camera and proximity readings are shown, and whose camera wedge is drawn (every robot's
-    with ``all_wedges``, which makes GIFs about twice as large). Returns ``path``.
+    with ``all_wedges``, which makes GIFs about twice as large). The video appears under
+    ``path`` only when complete. Returns ``path``.
     """
     path = Path(path)
     writer = _writer(path, fps)
@@ -49,11 +51,16 @@ def animate(frames: TrialFrames, path: str | Path, *, fps: float = 10.0, speed: 
                      full_curve=np.stack([frames.times, frames.counts]),
                      legend_states=np.unique(frames.state).tolist())
     FigureCanvasAgg(view.figure)
-    with Progress(transient=True, disable=not progress) as bar:
-        task = bar.add_task(f"writing {path.name}", total=len(indices))
-        with writer.saving(view.figure, str(path), dpi=dpi):
-            for k in indices:
-                view.update(frames.frame(int(k), trail_seconds))
-                writer.grab_frame()
-                bar.advance(task)
-    return path
+
+    def write(tmp: Path) -> None:
+        with Progress(transient=True, disable=not progress) as bar:
+            task = bar.add_task(f"writing {path.name}", total=len(indices))
+            with writer.saving(view.figure, str(tmp), dpi=dpi):
+                for k in indices:
+                    view.update(frames.frame(int(k), trail_seconds))
+                    writer.grab_frame()
+                    bar.advance(task)
+
+    # A temporary name (with the format's suffix) renamed at the end: an interrupted
+    # export leaves no partial video under the final name.
+    return write_atomic(path, write, path.suffix)
