@@ -57,7 +57,8 @@ def test_overwrite_starts_again_and_resume_removes_stale_temporaries(tmp_path):
     folder = ResultsDir.create(tmp_path, _manifest())
     frame = pd.DataFrame({"x": [1]})
     folder.write_batch("b", frame, frame)
-    stale = folder.batch_path("b", "trials").with_name(".b.trials.parquet.x")
+    stale = folder.batch_path("b", "trials").with_name(
+        ".b.trials.parquet.swarmforage-tmp-0123456789ab")  # a killed write_atomic's
     stale.write_text("half")
     assert ResultsDir.create(tmp_path, _manifest(), resume=True).has_batch("b")
     assert not stale.exists()

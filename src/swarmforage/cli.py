@@ -51,9 +51,10 @@ def _user_errors(command: Callable) -> Callable:
         except experiment.TrialFailed as err:
             _fail(f"{err}\nThe batches finished before it are saved: fix the script, then run "
                   "the same command with --resume.", 1)
-        except KeyboardInterrupt:
-            _fail("interrupted; finished batches are saved: run the same command with "
-                  "--resume to finish", 130)
+        except experiment.MetricFailed as err:
+            _fail(str(err), 1)
+        except KeyboardInterrupt as err:  # a run's RunInterrupted says what it saved
+            _fail(str(err) or "interrupted before this run saved anything", 130)
     return wrapper
 
 
@@ -92,8 +93,10 @@ def _run_options(command: Callable) -> Callable:
                      "at their end."),
         _WORKERS,
         click.option("--resume", is_flag=True, help="Finish (or reuse) the run already in "
-                     "--out; only its unfinished batches are simulated."),
-        click.option("--overwrite", is_flag=True, help="Delete the run already in --out "
+                     "--out; only its unfinished batches (and saved ones that no longer "
+                     "match their record) are simulated."),
+        click.option("--overwrite", is_flag=True, help="Delete what the run already in "
+                     "--out wrote (nothing else; a manifest.json not of ours is refused) "
                      "and start again."),
         click.option("--csv", is_flag=True, help="Also write trials.csv and counts.csv."),
         click.option("--no-figures", is_flag=True, help="Skip drawing the figures "

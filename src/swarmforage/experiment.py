@@ -10,13 +10,17 @@ makes ``resume`` lose only the batches that were running.
 
 from __future__ import annotations
 
+import ctypes
 import dataclasses
 import multiprocessing
 import os
 import platform
 import queue
+import signal
 import socket
 import sys
+import threading
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
@@ -36,7 +40,8 @@ from .recording import RecordRequest, RecordSpec
 from .results import BatchResult
 from .rng import trial_seeds
 from .scenario import Scenario, load_scenario, scenario_from_dict
-from .storage import ResultsDir, Results, slug
+from .storage import (BATCHES, MANIFEST, NOT_SAVED, Results, ResultsDir, ResultsDirError,
+                      slug)
 
 #: The paper's study: scenario 1 (one robot) and scenario 2 (five robots).
 PAPER_SCENARIOS = ("paper-1robot", "paper-5robots")
@@ -46,6 +51,10 @@ PAPER_OUT = Path("results/paper")
 MAX_BATCH = 64
 #: Worker progress is reported every this many steps (a queue message per step is too many).
 _REPORT_EVERY = 20
+#: prctl option: the signal a process gets when its parent dies (linux/prctl.h).
+_PR_SET_PDEATHSIG = 1
+#: How often [s] a pool worker checks that the run's process is still alive.
+_PARENT_POLL = 0.5
 
 ScenarioLike = Scenario | str | Path
 
@@ -65,6 +74,14 @@ class Batch:
         """Unique name of the batch in a run (its file names in the results folder)."""
         return (f"{slug(self.scenario.name)}-r{self.round_number}"
                 f"-t{self.trials.start}-{self.trials.stop - 1}")
+
+    @property
+    def identity(self) -> dict:
+        """What the batch is, as saved in its record: a saved batch counts for this one
+        only if they are equal (a file copied under another batch's name does not)."""
+        return {"scenario": self.scenario.name, "round": self.round_number,
+                "trials": [self.trials.start, self.trials.stop],
+                "seeds": [int(s) for s in self.seeds]}
 
     @property
     def work(self) -> int:
@@ -117,6 +134,15 @@ class TrialFailed(RuntimeError):
     """A batch's controller failed (a Lua script's error, non-finite wheel speeds): the
     message names the scenario, round, trial and seed. The batches saved before it stay,
     so after a fix ``resume`` finishes the run."""
+
+
+class MetricFailed(RuntimeError):
+    """A batch was simulated but its metrics could not be computed: its raw result was
+    saved first, and the message says where and how many batches are saved."""
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a run; the message says what was saved (or that nothing was)."""
 
 
 def simulate_batch(batch: Batch, progress: Callable[[int], None] | None = None) -> BatchResult:
@@ -191,7 +217,7 @@ def manifest(scenarios: Sequence[Scenario], batches: Sequence[Batch],
     """The manifest of a run: ``plan`` (the resolved scenarios and what is recorded, enough
     to re-make the run), every trial's seed, and where and when it ran."""
     return {
-        "format": 1, "package": "swarmforage", "version": __version__, "status": "running",
+        "package": "swarmforage", "version": __version__, "status": "running",
         "started": _now(), "finished": None,
         "host": {"name": socket.gethostname(), "platform": platform.platform(),
                  "python": platform.python_version(), "numpy": np.__version__,
@@ -263,16 +289,45 @@ def run_experiment(scenarios: ScenarioLike | Sequence[ScenarioLike], out: str | 
     batches = plan(resolved, record)
     folder = ResultsDir.create(out, manifest(resolved, batches, record), resume=resume,
                                overwrite=overwrite)
-    todo = [b for b in batches if not folder.has_batch(b.key)]
-    _execute(todo, folder, default_workers(todo) if workers is None else workers,
-             _ProgressBar(batches, todo, enabled=progress))
-    folder.combine([b.key for b in batches], csv=csv)
-    results = folder.results()
-    from .report import write_report  # report draws figures: matplotlib loads only here
-    write_report(results, figures=figures)
-    folder.mark_complete(_now())
+    todo = _unfinished(batches, folder)
+    saved: list[Batch] = []
+    try:
+        _execute(todo, folder, default_workers(todo) if workers is None else workers,
+                 _ProgressBar(batches, todo, enabled=progress), saved)
+        folder.combine([b.key for b in batches], csv=csv)
+        results = folder.results()
+        from .report import write_report  # report draws figures: matplotlib loads only here
+        write_report(results, figures=figures)
+        folder.mark_complete(_now())
+    except KeyboardInterrupt:
+        raise RunInterrupted(_saved_text(folder, len(batches) - len(todo) + len(saved),
+                                         len(batches), len(saved))) from None
     results.manifest = folder.manifest
     return results
+
+
+def _unfinished(batches: Sequence[Batch], folder: ResultsDir) -> list[Batch]:
+    """The batches to simulate: those not saved, and (said on stderr) those whose saved
+    files do not verify against the plan (:meth:`ResultsDir.batch_problem`)."""
+    todo = []
+    for b in batches:
+        problem = folder.batch_problem(b.key, b.identity)
+        if problem is not None:
+            todo.append(b)
+        if problem not in (None, NOT_SAVED):
+            print(f"{folder.path / BATCHES / b.key}: {problem}; simulating it again",
+                  file=sys.stderr)
+    return todo
+
+
+def _saved_text(folder: ResultsDir, saved: int, total: int, by_this_run: int) -> str:
+    """What an interrupted run tells: how many batches are saved, or that none is."""
+    then = "run the same command with --resume to finish"
+    if saved == 0:
+        return (f"interrupted; nothing was saved in {folder.path} (no batch had finished): "
+                f"{then}")
+    return (f"interrupted; {saved} of {total} batches are saved in {folder.path} "
+            f"({by_this_run} by this run): {then}")
 
 
 def reproduce(out: str | Path = PAPER_OUT, *, trials: int | None = None,
@@ -288,9 +343,12 @@ def rerun(results_dir: str | Path, out: str | Path, **options) -> Results:
     """Re-make a saved run from its manifest into ``out`` (same scenarios, seeds, settings):
     every number comes out identical. Keyword arguments as :func:`run_experiment`."""
     folder = ResultsDir.open(results_dir)
-    return run_experiment(list(folder.scenarios.values()), out,
-                          record=_record_from_plan(folder.manifest["plan"]["record"]),
-                          **options)
+    try:
+        record = _record_from_plan(folder.manifest["plan"].get("record"))
+    except (KeyError, TypeError, ValueError) as err:
+        raise ResultsDirError(f"{folder.path / MANIFEST}: plan.record is damaged "
+                              f"({type(err).__name__}: {err})") from None
+    return run_experiment(list(folder.scenarios.values()), out, record=record, **options)
 
 
 # -- execution ---------------------------------------------------------------------------
@@ -307,13 +365,23 @@ def default_workers(batches: Sequence[Batch]) -> int:
 
 
 def _execute(todo: list[Batch], folder: ResultsDir, workers: int,
-             bar: "_ProgressBar") -> None:
+             bar: "_ProgressBar", saved: list[Batch]) -> None:
     """Simulate the batches ``todo`` (in groups, :func:`group_batches`) and save each as
-    its group finishes."""
+    its group finishes (appended to ``saved`` once its files are all written)."""
     def save(group: tuple[Batch, ...], results: list[BatchResult]) -> None:
         for batch, result in zip(group, results):
-            folder.write_batch(batch.key, trial_frame(result, batch.scenario),
-                               result.counts_frame(), result.recording)
+            try:
+                trials = trial_frame(result, batch.scenario)
+            except Exception as err:
+                kept = result.save(folder.path / BATCHES / f"{batch.key}.result.npz")
+                raise MetricFailed(
+                    f"{batch.scenario.name} round {batch.round_number}: the metrics of "
+                    f"trials {batch.trials.start}-{batch.trials.stop - 1} failed "
+                    f"({type(err).__name__}: {err}); the simulated result is kept in {kept}, "
+                    f"and {len(saved)} batches of this run are saved") from err
+            folder.write_batch(batch.key, trials, result.counts_frame(), result.recording,
+                               batch.identity)
+            saved.append(batch)
             bar.finished(batch)
 
     groups = group_batches(todo, workers)
@@ -330,7 +398,7 @@ def _execute(todo: list[Batch], folder: ResultsDir, workers: int,
     _warm_up(groups)
     reports = ctx.Queue()
     pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
-                               initargs=(reports,))
+                               initargs=(reports, os.getpid()))
     try:
         # Submitting starts every worker; the progress bar's thread starts only after.
         running: dict[Future, tuple[Batch, ...]] = {pool.submit(_pool_group, g): g
@@ -370,11 +438,31 @@ def _pool_context() -> multiprocessing.context.BaseContext:
 _reports: "multiprocessing.Queue | None" = None  # set in each pool worker by _init_worker
 
 
-def _init_worker(reports: "multiprocessing.Queue") -> None:
+def _init_worker(reports: "multiprocessing.Queue", parent: int) -> None:
     global _reports
     _reports = reports
+    _exit_with_parent(parent)
     from .accel import use_parallel
     use_parallel(False)  # the pool is the parallelism (accel.use_parallel)
+
+
+def _exit_with_parent(parent: int) -> None:
+    """End this pool worker when the run's process ``parent`` dies, even by SIGKILL (which
+    runs no clean-up), instead of simulating on for nobody: on Linux the kernel kills it
+    (``PR_SET_PDEATHSIG``); everywhere a thread watching the parent's pid ends it (and
+    covers a parent that died before the signal was asked for)."""
+    if sys.platform == "linux":
+        try:
+            ctypes.CDLL(None).prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL))
+        except (OSError, AttributeError):
+            pass  # no prctl in this libc: the thread below still ends the worker
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(_PARENT_POLL)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 
 
 def _pool_group(group: tuple[Batch, ...]) -> list[BatchResult]:

@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import dataclasses
+import json
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
+from .atomic import write_atomic
 from .recording import Recording
 
 
@@ -54,6 +58,16 @@ class BatchResult:
             "trial": self.trial_ids[b], "seed": self.seeds[b], "disk": d,
             "robot": self.collected_by[b, d], "time": (self.collected_step[b, d] + 1) * self.dt,
         })
+
+    def save(self, path: Path) -> Path:
+        """Write every array (and the scalars, as JSON ``meta``) to a compressed ``.npz``,
+        atomically: the raw result kept when its metrics could not be computed."""
+        arrays = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                  if isinstance(getattr(self, f.name), np.ndarray)}
+        meta = {"scenario": self.scenario, "round_number": self.round_number, "dt": self.dt,
+                "state_names": list(self.state_names)}
+        return write_atomic(path, lambda tmp: np.savez_compressed(
+            tmp, meta=np.array(json.dumps(meta)), **arrays), ".npz")
 
     def counts_frame(self):
         """Long table of the collected-count series: trial, time [s], collected."""

@@ -4,7 +4,8 @@ Layout::
 
     manifest.json          what was run: version, resolved scenarios, seeds, times, host;
                            "status" is "running" until every trial is saved
-    batches/*.parquet      one trials and one counts file per finished batch (resume unit)
+    batches/*.parquet      one trials and one counts file per finished batch (resume unit),
+    batches/*.json         and its record (identity and checksums), written last
     recordings/*.npz       step-by-step recordings of the trials asked for (``--record``)
     trials.parquet         one row per trial (written when the run completes)
     counts.parquet         collected-count time series, one row per trial and time step
@@ -12,24 +13,29 @@ Layout::
 
 Every file is written to a hidden temporary file and renamed into place (``os.replace``), so
 an interrupted run never leaves a file that looks complete: a batch counts as finished only
-once its trials file exists, and the combined tables appear only when the run completes.
+once its record ``batches/KEY.json`` (written last: what the batch is, and a SHA-256 of each
+of its files) exists and its files still match it, and the combined tables appear only when
+the run completes. The manifest says it is one of ours (``format``, ``format_version``):
+``--overwrite`` deletes nothing from a folder whose manifest is not, and even then only the
+names a run writes.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
-import os
 import re
-import shutil
-import tempfile
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
+import pyarrow as pa
 
+from .atomic import is_temporary, write_atomic
+from .errors import ConfigError
 from .recording import Recording
 from .scenario import Scenario, scenario_from_dict
 
@@ -37,6 +43,17 @@ MANIFEST = "manifest.json"
 BATCHES = "batches"
 RECORDINGS = "recordings"
 TABLES = ("trials", "counts")
+#: The manifest's marker: a folder is a results folder only if its manifest carries it.
+FORMAT = "swarmforage-results"
+FORMAT_VERSION = 1
+#: What a run or a sweep writes at the top of its folder: the only names ``--overwrite``
+#: deletes (in the folders, only files with the suffixes we write).
+_OUR_FILES = ("trials.parquet", "counts.parquet", "trials.csv", "counts.csv",
+              "summary.json", "summary.md")
+_OUR_FOLDERS = (BATCHES, RECORDINGS, "figures", "trials")
+_OUR_SUFFIXES = (".parquet", ".json", ".npz", ".png", ".svg")
+#: A batch that has none of its files: not an error, simply not run yet.
+NOT_SAVED = "not saved"
 
 
 class ResultsDirError(Exception):
@@ -46,22 +63,6 @@ class ResultsDirError(Exception):
 def slug(name: str) -> str:
     """``name`` made safe as part of a file name (scenario names are free text)."""
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("._") or "scenario"
-
-
-def write_atomic(path: Path, write: Callable[[Path], Any]) -> Path:
-    """Call ``write(tmp)`` on a hidden temporary file next to ``path``, then rename it to
-    ``path``: readers see the old file or the whole new one, never half of it."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    # Hidden, named like Recording.save's: a results folder holds no other hidden files.
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return path
 
 
 def write_text(path: Path, text: str) -> Path:
@@ -106,13 +107,15 @@ class ResultsDir:
                overwrite: bool = False) -> "ResultsDir":
         """Prepare ``path`` for the run described by ``manifest`` (a JSON-ready dict whose
         ``plan`` says what is run). Refuses a folder that already holds results unless
-        ``resume`` (same plan: keep finished batches) or ``overwrite`` (delete them)."""
+        ``resume`` (same plan: keep finished batches; a complete run stays complete, so a
+        resume that fails leaves it as it was) or ``overwrite`` (delete what a run wrote)."""
         path = Path(path)
         if resume and overwrite:
             raise ResultsDirError("choose one of --resume and --overwrite")
+        manifest = {"format": FORMAT, "format_version": FORMAT_VERSION, **manifest}
         old = cls._existing_manifest(path)
         if old is not None and overwrite:
-            shutil.rmtree(path)
+            _remove_run_files(path)
         elif old is not None and resume:
             diff = first_difference(old.get("plan"), manifest["plan"])
             if diff is not None:
@@ -121,7 +124,8 @@ class ResultsDir:
                     f"{path} holds a run made with other settings ({key} is {was!r} there, "
                     f"{asked!r} now): resume with the same options, or use --overwrite or "
                     "another --out")
-            manifest = {**old, "status": "running",
+            status = "complete" if old.get("status") == "complete" else "running"
+            manifest = {**old, "status": status,
                         "resumed": [*old.get("resumed", []), manifest["started"]]}
         elif old is not None:
             state = "a complete" if old.get("status") == "complete" else "an unfinished"
@@ -140,7 +144,7 @@ class ResultsDir:
         if not path.is_dir():
             raise ResultsDirError(f"{path} is a file; choose a folder for --out")
         if (path / MANIFEST).exists():
-            return json.loads((path / MANIFEST).read_text())
+            return read_manifest(path)
         if any(path.iterdir()):
             raise ResultsDirError(f"{path} is not empty and holds no {MANIFEST}; it is not a "
                                   "swarmforage results folder, so choose another --out")
@@ -148,35 +152,66 @@ class ResultsDir:
 
     @classmethod
     def open(cls, path: str | Path) -> "ResultsDir":
-        """Saved results; refuses a folder without a manifest."""
+        """Saved results; refuses a folder without a manifest of ours."""
         path = Path(path)
-        if not (path / MANIFEST).exists():
+        if not (path / MANIFEST).is_file():
             raise ResultsDirError(f"{path} holds no {MANIFEST}: give the folder a run wrote "
                                   "(its --out)")
-        return cls(path, json.loads((path / MANIFEST).read_text()))
+        return cls(path, read_manifest(path))
 
     def remove_temporary_files(self) -> None:
-        """Delete the temporary (hidden) files a killed run left behind."""
-        for tmp in self.path.rglob(".*"):
-            tmp.unlink()
+        """Delete the temporary files a killed run of ours left behind (by their exact name
+        pattern: other hidden files are not ours)."""
+        for tmp in self.path.rglob("*"):
+            if is_temporary(tmp.name) and tmp.is_file() and not tmp.is_symlink():
+                tmp.unlink()
 
     # -- batches ----------------------------------------------------------------------------
     def batch_path(self, key: str, table: str) -> Path:
         return self.path / BATCHES / f"{key}.{table}.parquet"
 
-    def has_batch(self, key: str) -> bool:
-        """Whether batch ``key`` finished (its trials file, written last, exists)."""
-        return self.batch_path(key, "trials").exists()
+    def _record_path(self, key: str) -> Path:
+        return self.path / BATCHES / f"{key}.json"
+
+    def batch_problem(self, key: str, identity: Any = None) -> str | None:
+        """Why batch ``key`` does not count as finished (:data:`NOT_SAVED`: none of its
+        files exist), or None when its record exists, describes ``identity`` (what the
+        plan says the batch is) and every file it lists still has its checksum."""
+        record_path = self._record_path(key)
+        if not record_path.exists():
+            stray = [p for p in (self.batch_path(key, t) for t in TABLES) if p.exists()]
+            return f"{stray[0].name} has no record" if stray else NOT_SAVED
+        try:
+            record = json.loads(record_path.read_text(encoding="utf-8"))
+            files, saved_identity = record["files"], record["batch"]
+        except (OSError, ValueError, TypeError, KeyError):
+            return f"{record_path.name} cannot be read"
+        if saved_identity != identity:
+            return f"{record_path.name} describes another batch"
+        wanted = {f"{BATCHES}/{key}.{t}.parquet" for t in TABLES}
+        if not isinstance(files, dict) or not wanted <= set(files):
+            return f"{record_path.name} does not list the batch's tables"
+        for name, digest in files.items():
+            if _sha256(self.path / name) != digest:
+                return f"{name} is missing or differs from what was saved"
+        return None
+
+    def has_batch(self, key: str, identity: Any = None) -> bool:
+        """Whether batch ``key`` finished and its files are intact (:meth:`batch_problem`)."""
+        return self.batch_problem(key, identity) is None
 
     def write_batch(self, key: str, trials: pd.DataFrame, counts: pd.DataFrame,
-                    recording: Recording | None = None) -> None:
-        """Save one finished batch (and its recording, as ``recordings/KEY.npz``); the
-        trials file goes last and marks it finished."""
+                    recording: Recording | None = None, identity: Any = None) -> None:
+        """Save one finished batch (and its recording, as ``recordings/KEY.npz``); its
+        record, with ``identity`` and every file's checksum, goes last and marks it
+        finished."""
+        written = []
         if recording is not None:
-            (self.path / RECORDINGS).mkdir(exist_ok=True)
-            recording.save(self.path / RECORDINGS / f"{key}.npz")
-        write_parquet(self.batch_path(key, "counts"), counts)
-        write_parquet(self.batch_path(key, "trials"), trials)
+            written.append(recording.save(self.path / RECORDINGS / f"{key}.npz"))
+        written.append(write_parquet(self.batch_path(key, "counts"), counts))
+        written.append(write_parquet(self.batch_path(key, "trials"), trials))
+        files = {p.relative_to(self.path).as_posix(): _sha256(p) for p in written}
+        write_json(self._record_path(key), {"batch": identity, "files": files})
 
     def combine(self, keys: Iterable[str], *, csv: bool) -> None:
         """Combine the finished batches ``keys`` (in that order) into the run's tables."""
@@ -195,9 +230,18 @@ class ResultsDir:
         write_json(self.path / MANIFEST, self.manifest)
 
     def results(self) -> "Results":
-        """The combined tables as a :class:`Results`."""
-        return Results(self.path, self.manifest,
-                       *(pd.read_parquet(self.path / f"{t}.parquet") for t in TABLES))
+        """The combined tables as a :class:`Results`; a table that cannot be read is a
+        :class:`ResultsDirError` that says how to re-make it."""
+        frames = []
+        for table in TABLES:
+            file = self.path / f"{table}.parquet"
+            try:
+                frames.append(pd.read_parquet(file))
+            except (OSError, ValueError, pa.ArrowException) as err:
+                raise ResultsDirError(
+                    f"{file} cannot be read ({type(err).__name__}: {err}): run the command "
+                    "that made it again with --resume to re-make it from the batches") from None
+        return Results(self.path, self.manifest, *frames)
 
     @property
     def scenarios(self) -> dict[str, Scenario]:
@@ -207,6 +251,64 @@ class ResultsDir:
     @property
     def complete(self) -> bool:
         return self.manifest.get("status") == "complete"
+
+
+def _sha256(path: Path) -> str | None:
+    """The file's SHA-256 (hex), None if it cannot be read."""
+    try:
+        with path.open("rb") as f:
+            return hashlib.file_digest(f, "sha256").hexdigest()
+    except OSError:
+        return None
+
+
+def is_ours(manifest: Any) -> bool:
+    """Whether a parsed manifest is one a run of this package wrote (those of versions
+    before the ``format`` marker said ``"package": "swarmforage", "format": 1``)."""
+    return isinstance(manifest, dict) and (
+        (manifest.get("format") == FORMAT and manifest.get("format_version") == FORMAT_VERSION)
+        or (manifest.get("package") == "swarmforage" and manifest.get("format") == 1))
+
+
+def read_manifest(path: Path) -> dict:
+    """The manifest of folder ``path``, checked to be one of ours with a plan; anything
+    else is a one-line :class:`ResultsDirError`."""
+    file = path / MANIFEST
+    try:
+        manifest = json.loads(file.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError) as err:
+        raise ResultsDirError(f"{file} cannot be read ({err}): it is not a swarmforage "
+                              "manifest, so this is not a results folder of ours") from None
+    if not is_ours(manifest):
+        raise ResultsDirError(f"{file} is not a swarmforage manifest (no \"format\": "
+                              f"\"{FORMAT}\"), so this is not a results folder of ours: "
+                              "nothing is changed there; choose another folder")
+    plan = manifest.get("plan")
+    if not (isinstance(plan, dict) and isinstance(plan.get("scenarios"), list)
+            and all(isinstance(s, dict) for s in plan["scenarios"])):
+        raise ResultsDirError(f"{file}: plan.scenarios is missing or not a list of tables: "
+                              "the manifest is damaged")
+    return manifest
+
+
+def _remove_run_files(path: Path) -> None:
+    """Delete what a run or sweep of ours wrote in ``path`` (its names, and in its folders
+    the files with our suffixes), the manifest last; anything else stays."""
+    for name in _OUR_FILES:
+        if (path / name).is_file():
+            (path / name).unlink()
+    for name in _OUR_FOLDERS:
+        folder = path / name
+        if not folder.is_dir() or folder.is_symlink():
+            continue
+        for file in sorted(folder.rglob("*"), reverse=True):
+            if file.is_file() and (file.suffix in _OUR_SUFFIXES or is_temporary(file.name)):
+                file.unlink()
+            elif file.is_dir() and not any(file.iterdir()):
+                file.rmdir()
+        if not any(folder.iterdir()):
+            folder.rmdir()
+    (path / MANIFEST).unlink()
 
 
 @dataclass
@@ -233,7 +335,13 @@ class Results:
 
 def plan_scenarios(manifest: dict, source: str) -> dict[str, Scenario]:
     """The resolved scenarios a manifest's ``plan`` holds, by name, in run order."""
-    return {s["name"]: scenario_from_dict(s, source) for s in manifest["plan"]["scenarios"]}
+    try:
+        return {s["name"]: scenario_from_dict(s, source) for s in manifest["plan"]["scenarios"]}
+    except ConfigError:
+        raise
+    except (KeyError, TypeError, AttributeError) as err:
+        raise ResultsDirError(f"{source}: plan.scenarios is damaged ({type(err).__name__}: "
+                              f"{err})") from None
 
 
 def load_results(path: str | Path) -> Results:
