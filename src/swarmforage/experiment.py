@@ -268,13 +268,17 @@ def run_experiment(scenarios: ScenarioLike | Sequence[ScenarioLike], out: str | 
 
     ``trials``, ``rounds``, ``seed`` (the master seed of every scenario) and ``duration``
     replace the scenarios' ``run`` settings. ``workers`` processes run batches in parallel
-    (1: in this process; None: :func:`default_workers`). ``resume`` keeps the batches a previous, identical run finished;
-    ``overwrite`` deletes a previous run first; without either, a folder holding results is
-    refused (:class:`~swarmforage.storage.ResultsDirError`). ``csv`` adds CSV copies of the
-    tables; ``figures=False`` skips drawing (``swarmforage report`` draws them later).
-    ``record`` saves step-by-step recordings of the trials it names (``recordings/``, for
-    ``swarmforage replay``). ``progress`` shows a progress bar on stderr. Everything is validated before anything
-    is written.
+    (1: in this process; None: :func:`default_workers`). ``resume`` keeps the batches a
+    previous, identical run finished (those whose files verify against their record; the
+    others are simulated again); ``overwrite`` deletes what a previous run wrote first;
+    without either, a folder holding results is refused
+    (:class:`~swarmforage.storage.ResultsDirError`). ``csv`` adds CSV copies of the tables;
+    ``figures=False`` skips drawing (``swarmforage report`` draws them later). ``record``
+    saves step-by-step recordings of the trials it names (``recordings/``, for ``swarmforage
+    replay``). ``progress`` shows a progress bar on stderr. Everything is validated before
+    anything is written. Ctrl-C raises
+    :class:`RunInterrupted`, saying how many batches are saved; a batch whose metrics fail
+    raises :class:`MetricFailed` after saving its simulated result.
     """
     if isinstance(scenarios, (Scenario, str, Path)):
         scenarios = [scenarios]
