@@ -43,10 +43,19 @@ def invoke(*args):
 
 
 # -- scenario values -------------------------------------------------------------------------
-def test_too_many_random_disks_are_refused_naming_the_most_that_fit():
-    err = _refused("disks.count", disks={"positions": None, "count": 10 ** 6})
+@pytest.mark.parametrize("count", [1000, 10 ** 6])
+def test_too_many_random_disks_are_refused_naming_the_most_that_fit(count):
+    err = _refused("disks.count", disks={"positions": None, "count": count})
     assert "2.95 m arena" in str(err) and "at most 443 disks" in str(err)
     scenario_from_dict(_patched(disks={"positions": None, "count": 443})).disk_positions()
+
+
+def test_a_random_robot_layout_is_refused_at_once_unless_it_surely_places():
+    # 800 robots passed the check and failed in the worker, after the manifest was written
+    err = _refused("robots.count", robots={"count": 800})
+    assert "at most 623 robots" in str(err)
+    sc = scenario_from_dict(_patched(robots={"count": 623}))
+    assert sc.initial_poses(0).shape == (623, 3)
 
 
 def test_more_listed_disks_than_the_count_cap_are_refused():
@@ -101,11 +110,13 @@ def test_rounds_text_reads_lists_and_ranges():
     assert parse_rounds(" 4, 1-2", 4) == (4, 1, 2)
 
 
-@pytest.mark.parametrize("rounds", ["1-100000000", "3-1", "1,1"])
-def test_bad_rounds_option_exits_2_before_anything_runs(rounds, tmp_path):
+@pytest.mark.parametrize("rounds, problem", [("1-100000000", "round 100000000 does not"),
+                                             ("3-1", "counts down"), ("1,1", "given twice")])
+def test_bad_rounds_option_exits_2_before_anything_runs(rounds, problem, tmp_path):
     result = invoke("run", "paper-1robot", "--rounds", rounds, "--out", tmp_path / "out")
-    assert result.exit_code == 2
+    assert result.exit_code == 2, result.stderr
     assert result.stderr.startswith("error: --rounds: run.rounds:") and "1..4" in result.stderr
+    assert problem in result.stderr
     assert not (tmp_path / "out").exists()
 
 

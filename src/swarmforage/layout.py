@@ -2,16 +2,37 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .errors import ConfigError
 
+#: Most of the floor a random layout may cover, each item with half its spacing around it:
+#: sequential rejection sampling then places every item in under 10 draws on average (its
+#: jamming limit is 54.7 %).
+MAX_COVER = 0.4
+#: Draws a layout may take per item (plus 1000): a bound on the time it takes.
+TRIES = 50
+#: Least gap between two robots of a random layout, and between a robot and a wall [m].
+ROBOT_GAP = 0.01
+
+
+def most_that_fit(spacing: float, clearance: float, half: float) -> int:
+    """Most items at least ``spacing`` apart, centres in ``|x|, |y| <= half - clearance``,
+    that :data:`MAX_COVER` admits (at least one when there is room for one)."""
+    reach = half - clearance
+    if reach < 0:
+        return 0
+    room = (2 * reach + spacing) ** 2  # the square the items' spacing disks lie in
+    return max(1, math.floor(MAX_COVER * room / (math.pi * spacing ** 2 / 4) + 1e-9))
+
 
 def _scatter(count: int, clearance: float, spacing: float, half: float,
-             rng: np.random.Generator, what: str, tries: int) -> np.ndarray:
+             rng: np.random.Generator, what: str) -> np.ndarray:
     """``(count, 2)`` points uniform in the square ``|x|, |y| <= half - clearance``, at least
     ``spacing`` apart (sequential rejection sampling: setup code, not the hot path), in at
-    most ``tries * count + 1000`` draws."""
+    most ``TRIES * count + 1000`` draws."""
     reach = half - clearance
     if reach <= 0:
         raise ConfigError(what, "does not fit in the arena")
@@ -21,7 +42,7 @@ def _scatter(count: int, clearance: float, spacing: float, half: float,
     placed, attempts = 0, 0
     while placed < count:
         attempts += 1
-        if attempts > tries * count + 1000:
+        if attempts > TRIES * count + 1000:
             raise ConfigError(what, f"could not place {count} without overlap",
                               allowed="fewer items or a larger arena")
         p = rng.uniform(-reach, reach, size=2)
@@ -35,19 +56,26 @@ def _scatter(count: int, clearance: float, spacing: float, half: float,
     return points
 
 
+def disk_room(radius: float, half: float) -> int:
+    """Most disks of ``radius`` a random layout admits (:func:`most_that_fit`)."""
+    return most_that_fit(2 * radius, radius, half)
+
+
+def robot_room(radius: float, half: float) -> int:
+    """Most robots of ``radius`` a random layout admits (:func:`most_that_fit`)."""
+    return most_that_fit(2 * radius + ROBOT_GAP, radius + ROBOT_GAP, half)
+
+
 def random_disks(count: int, radius: float, half: float, seed: int) -> np.ndarray:
-    """``(count, 2)`` disk centres inside the arena, disks not overlapping each other.
-    ``Scenario.check`` admits disks covering up to 40 % of the floor, which take about 6
-    draws a disk: 50 bound the time a layout can take."""
+    """``(count, 2)`` disk centres inside the arena, disks not overlapping each other."""
     rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(0xD15C,)))
-    return _scatter(count, radius, 2 * radius, half, rng, "disks.count", tries=50)
+    return _scatter(count, radius, 2 * radius, half, rng, "disks.count")
 
 
 def random_poses(count: int, radius: float, half: float, seed: int, round_index: int,
-                 gap: float = 0.01) -> np.ndarray:
+                 gap: float = ROBOT_GAP) -> np.ndarray:
     """``(count, 3)`` non-overlapping initial poses (x, y [m], heading [rad]) for one round."""
     rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(0x20B0, round_index)))
-    xy = _scatter(count, radius + gap, 2 * radius + gap, half, rng, "robots.count",
-                  tries=200)
+    xy = _scatter(count, radius + gap, 2 * radius + gap, half, rng, "robots.count")
     heading = rng.uniform(-np.pi, np.pi, size=count)
     return np.column_stack([xy, heading])

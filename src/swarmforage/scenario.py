@@ -9,7 +9,6 @@ in each section's ``check``, so every scenario, however it was made, is validate
 from __future__ import annotations
 
 import dataclasses
-import math
 import re
 import tomllib
 from dataclasses import dataclass
@@ -21,6 +20,7 @@ import numpy as np
 from . import epuck
 from .camera.spec import CameraSpec
 from .errors import ConfigError
+from .layout import MAX_COVER, ROBOT_GAP, disk_room, random_disks, random_poses, robot_room
 from .schema import from_mapping, option, to_mapping
 
 Pose = tuple[float, float, float]
@@ -31,9 +31,6 @@ MAX_ITEMS = 1_000_000
 MAX_TRIALS = 10_000_000
 #: Most steps of one trial (run.duration / physics.dt): beyond, a trial runs for days.
 MAX_TRIAL_STEPS = 10 ** 8
-#: Most of the floor random layouts may cover: rejection sampling still places every
-#: item in a few attempts (its jamming limit is 54.7 %).
-MAX_RANDOM_COVER = 0.4
 
 
 @dataclass(frozen=True)
@@ -242,15 +239,15 @@ class Scenario:
                 if r > self.robots.n_rounds:
                     raise ConfigError("run.rounds", f"round {r} does not exist",
                                       allowed=f"1..{self.robots.n_rounds}")
+        half = self.arena.half
         if self.disks.positions is None:
-            most = random_fit(self.disks.radius, self.arena.side)
+            most = disk_room(self.disks.radius, half)
             if self.disks.n > most:
                 raise ConfigError("disks.count", f"{self.disks.n} disks do not fit a random "
                                   f"layout in this {self.arena.side:g} m arena",
                                   allowed=f"at most {most} disks of radius "
                                   f"{self.disks.radius:g} m, covering "
-                                  f"{MAX_RANDOM_COVER * 100:g} % of the floor")
-        half = self.arena.half
+                                  f"{MAX_COVER * 100:g} % of the floor")
         disks = self.disk_positions()
         outside = np.abs(disks) > half
         if outside.any():
@@ -261,10 +258,13 @@ class Scenario:
             for r in range(self.robots.n_rounds):
                 _check_poses(self.initial_poses(r), self.robots.radius, half, r)
         else:
-            if self.robots.count > random_fit(self.robots.radius, self.arena.side):
+            most = robot_room(self.robots.radius, half)
+            if self.robots.count > most:
                 raise ConfigError("robots.count", f"{self.robots.count} robots do not fit a "
-                                  "random layout in this arena", allowed="robot bodies covering "
-                                  f"at most {MAX_RANDOM_COVER * 100:g} % of the floor")
+                                  f"random layout in this {self.arena.side:g} m arena",
+                                  allowed=f"at most {most} robots: bodies with half their "
+                                  f"{ROBOT_GAP:g} m gap around them covering at most "
+                                  f"{MAX_COVER * 100:g} % of the floor")
         from .controllers import controller_options  # late import: registry needs scenario
         controller_options(self.controller)
 
@@ -273,7 +273,6 @@ class Scenario:
         """``(D, 2)`` disk centres [m]; a random layout is drawn from ``disks.seed``."""
         if self.disks.positions is not None:
             return np.asarray(self.disks.positions, dtype=np.float64).reshape(-1, 2)
-        from .layout import random_disks
         return random_disks(self.disks.n, self.disks.radius, self.arena.half,
                             self.disks.seed)
 
@@ -282,7 +281,6 @@ class Scenario:
         if self.robots.rounds is not None:
             poses = np.asarray(self.robots.rounds[round_index], dtype=np.float64).reshape(-1, 3)
             return np.column_stack([poses[:, :2], np.deg2rad(poses[:, 2])])
-        from .layout import random_poses
         return random_poses(self.robots.count, self.robots.radius, self.arena.half,
                             self.robots.seed, round_index)
 
@@ -328,11 +326,6 @@ def parse_rounds(text: str, n_rounds: int, option: str = "--rounds") -> tuple[in
         seen.update(range(first, last + 1))
         rounds += range(first, last + 1)
     return tuple(rounds)
-
-
-def random_fit(radius: float, side: float) -> int:
-    """Most bodies of ``radius`` a random layout places in an arena of ``side``."""
-    return math.floor(MAX_RANDOM_COVER * side ** 2 / (math.pi * radius ** 2) + 1e-9)
 
 
 def _check_poses(poses: np.ndarray, radius: float, half: float, r: int) -> None:
