@@ -52,9 +52,9 @@ def test_too_many_random_disks_are_refused_naming_the_most_that_fit(count):
 
 def test_a_random_robot_layout_is_refused_at_once_unless_it_surely_places():
     # 800 robots passed the check and failed in the worker, after the manifest was written
-    err = _refused("robots.count", robots={"count": 800})
+    err = _refused("robots.count", robots={"count": 800, "rounds": None})
     assert "at most 623 robots" in str(err)
-    sc = scenario_from_dict(_patched(robots={"count": 623}))
+    sc = scenario_from_dict(_patched(robots={"count": 623, "rounds": None}))
     assert sc.initial_poses(0).shape == (623, 3)
 
 
