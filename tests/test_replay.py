@@ -7,6 +7,7 @@ import base64
 import json
 import os
 import re
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +21,8 @@ from swarmforage.viewer.cli import replay
 from swarmforage.viewer.frames import TrialFrames, camera_wedges, sensor_rays
 from swarmforage.viewer.html import Replay, payload
 
-CHROMIUM = "/usr/bin/chromium"
+#: Browsers .ci/install-browser accepts on PATH, in its order; none: Playwright's own.
+BROWSERS = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable", "chrome")
 CHROMIUM_ARGS = ["--no-sandbox", "--headless", "--disable-gpu", "--disable-quic",
                  "--no-first-run", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync"]
@@ -87,28 +89,40 @@ def test_replay_command_says_what_is_wrong_with_a_bad_file(tmp_path):
     assert "is not a recording" in result.output and "Traceback" not in result.output
 
 
+def _installed_chromium() -> str | None:
+    """The Chrome/Chromium .ci/install-browser found on PATH, or None."""
+    return next(filter(None, map(shutil.which, BROWSERS)), None)
+
+
 def _browser_or_skip():
-    """Chromium and Playwright, or a skip with the reason; in CI neither may be missing."""
-    missing = [] if Path(CHROMIUM).exists() else ["chromium (apt-get install chromium)"]
+    """Playwright and a Chromium for it (installed, or Playwright's own), as
+    ``(sync_playwright, executable_path)``, or a skip with the reason; in CI neither may be
+    missing."""
+    executable = _installed_chromium()
+    missing = []
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
         missing.append("playwright (pip install -e '.[test]')")
         sync_playwright = None
+    if sync_playwright is not None and executable is None:
+        with sync_playwright() as p:
+            if not Path(p.chromium.executable_path).exists():
+                missing.append("a Chromium (bash .ci/install-browser)")
     if missing:
         if os.environ.get("CI"):
             pytest.fail(f"CI must run the browser test; missing {', '.join(missing)}: "
                         "run .ci/install-browser")
         pytest.skip(f"no headless browser here: missing {', '.join(missing)}")
-    return sync_playwright
+    return sync_playwright, executable
 
 
 def test_replay_plays_in_a_real_browser(frames, tmp_path):
-    sync_playwright = _browser_or_skip()
+    sync_playwright, executable = _browser_or_skip()
     html_path = Replay(frames).save(tmp_path / "trial.html")
     url = html_path.resolve().as_uri()
     with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        browser = p.chromium.launch(executable_path=executable, args=CHROMIUM_ARGS)
         try:
             page = browser.new_page(viewport={"width": 1280, "height": 860})
             errors, requests = [], []
