@@ -86,8 +86,9 @@ def round_stats(values: np.ndarray) -> RoundStats:
 def trial_frame(result: BatchResult, scenario: Scenario) -> pd.DataFrame:
     """One row per trial of a batch: scenario, round, trial, seed, collected (disks by
     ``run.foraging_time``, or by the end if the trial is shorter), collected_final (by the
-    end) and aggregated (robots in groups at the end; NaN, no value, when the scenario has
-    too few robots to form a group: a lone robot is not "0 aggregated")."""
+    end) and aggregated (robots in groups at the end, as floats: NaN, no value, when the
+    scenario has too few robots to form a group, since a lone robot is not "0 aggregated";
+    one dtype whatever the scenarios, so that tables of runs and sweeps compare equal)."""
     m = scenario.metrics
     aggregated = aggregated_robots(result.final_poses, scenario.robots.radius,
                                    m.aggregation_gap, m.min_group)
@@ -96,8 +97,7 @@ def trial_frame(result: BatchResult, scenario: Scenario) -> pd.DataFrame:
         "trial": result.trial_ids, "seed": result.seeds,
         "collected": result.count_at(scenario.run.foraging_time),
         "collected_final": result.counts[:, -1],
-        "aggregated": (aggregated if measures_aggregation(scenario)
-                       else np.full(aggregated.shape, np.nan)),
+        "aggregated": np.where(measures_aggregation(scenario), aggregated, np.nan),
     })
 
 
