@@ -23,6 +23,12 @@ class InputError(click.ClickException):
         click.echo(f"error: {self.format_message()}", err=True, file=file)
 
 
+class RunError(InputError):
+    """What the user gave is fine but this machine cannot do it (no display): status 1."""
+
+    exit_code = 1
+
+
 def _load_frames(recording: Path, trial: int, every: int):
     from ..errors import os_error_message
     from ..recording import Recording, RecordingError
@@ -162,7 +168,7 @@ def watch(scenario: str, round_number: int, seed: int | None, trial: int, robot:
         raise InputError(f"--robot {robot}: {sc.name} has {sc.robots.count} robot(s)")
     problem = display_problem()
     if problem is not None:
-        raise click.ClickException(
+        raise RunError(
             f"cannot open a window: {problem}.\nWithout a display, record the trial and "
             "open it in a browser instead: `swarmforage replay RECORDING -o trial.html` "
             "(or `swarmforage animate RECORDING -o trial.mp4` for a video).")
