@@ -3,6 +3,7 @@ traceback: exit status 2 for input, 1 for a failure at run time (issue 11)."""
 
 from __future__ import annotations
 
+import errno
 import subprocess
 import sys
 import zipfile
@@ -154,6 +155,15 @@ def test_resume_into_a_foreign_run_names_the_first_difference_shortly(saved_run)
     line = one_line_error(invoke("run", "paper-5robots", *TINY, "--out", saved_run,
                                  "--resume"), 2)
     assert "scenarios[0]." in line and len(line) < 300 and "Scenario 2 of Loma" not in line
+
+
+def test_a_full_disk_mid_run_is_one_line_and_status_1(monkeypatch, tmp_path):
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "out" / "x"))
+    monkeypatch.setattr(cli.experiment, "run_experiment", full)
+    line = one_line_error(invoke("run", "paper-1robot", *TINY, "--out", tmp_path / "out"), 1)
+    assert line.startswith(f"error: --out {tmp_path / 'out'}: cannot write: ")
+    assert line.endswith("No space left on device")
 
 
 # -- the last resort ---------------------------------------------------------------------

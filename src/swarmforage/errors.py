@@ -1,5 +1,6 @@
 """The exceptions for problems a user can fix: in their input (``ConfigError``) or in a
-controller that fails mid-run (``ControllerError``)."""
+controller that fails mid-run (``ControllerError``); reading a file the user named so that
+its problems are ``ConfigError`` too; and how the CLI words an ``OSError`` in one line."""
 
 from __future__ import annotations
 
