@@ -110,7 +110,8 @@ def collected_over_time(counts: pd.DataFrame, scenario: Scenario) -> Figure:
         if read < scenario.run.duration:
             ax.axvline(read, color="0.4", ls="--", lw=0.8)
         if stated is not None and stated.round == r:
-            ax.errorbar(stated.read_at, (stated.low + stated.high) / 2,
+            ax.errorbar(stated.read_at + 0.012 * scenario.run.duration,  # beside the line
+                        (stated.low + stated.high) / 2,
                         yerr=(stated.high - stated.low) / 2, color=_PAPER, capsize=4, lw=2.2,
                         zorder=5)
         ax.set_title(f"round {r} ({len(series)} trials)", fontsize=9)
@@ -132,7 +133,7 @@ def collected_over_time(counts: pd.DataFrame, scenario: Scenario) -> Figure:
         handles.append(Line2D([], [], color=_PAPER, lw=2.2, marker="_", ms=8,
                               label=f"paper: {stated.low}–{stated.high} (68 %, its best "
                                     f"round, {stated.round})"))
-    axes[0, 0].legend(handles=handles, loc="upper left", fontsize=6.5, frameon=False)
+    axes[0, 0].legend(handles=handles, loc="lower right", fontsize=6.5, frameon=False)
     fig.suptitle(f"{scenario.name}: disks collected over time", fontsize=11)
     return fig
 
