@@ -33,11 +33,12 @@ def clean_traceback(raw: str, traceback: str) -> str:
 
 
 class LuaScriptError(ControllerError):
-    """A robot's Lua script raised an error (or could not be compiled).
+    """A robot's Lua script raised an error (one that does not compile is a ``ConfigError``
+    when the scenario is loaded: ``controller.VrepLuaOptions.check``).
 
     - ``script``: path of the script file; ``line``: the line in it, ``None`` if unknown
     - ``message``: the Lua error message without its location; ``traceback``: Lua's traceback
-    - ``robot``: 0-based robot index (``None`` for a compile error), named ``ePuck``,
+    - ``robot``: 0-based robot index (``None``: not known), named ``ePuck``,
       ``ePuck#0``, ... as in V-REP; ``trial``: index of the trial in the batch
     - ``time``: simulation time [s] of the failing step; ``log``: the robot's last printed lines
     """
