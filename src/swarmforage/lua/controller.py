@@ -84,7 +84,8 @@ def pack_observation(obs: Observation) -> list[list[list[float]]]:
 @register
 class VrepLua(Controller):
     """Runs a V-REP 3.6 e-puck child script (Lua 5.1) per robot through a sim.* API backed
-    by swarmforage's sensors and wheels (docs/lua.md; check a script with lua-check)."""
+    by swarmforage's sensors and wheels, sandboxed unless trusted (docs/lua.md; check a
+    script with lua-check)."""
 
     name = "vrep-lua"
     Options = VrepLuaOptions

@@ -1,10 +1,11 @@
--- The limits and the environment of one robot's child script (see docs/lua.md, "Sandbox").
+-- The limits and the environment of one robot's child script (docs/lua.md, "Sandbox and
+-- limits").
 --
 -- swarmforage.lua.api runs this file first in each robot's Lua state (LuaJIT 2.1, JIT off),
 -- with one argument: {trusted, max_instructions, hook_every, tick} and the lists of
--- swarmforage.lua.sandbox (what is refused; lua-check reads the same lists). It returns the box that
--- sim.lua fills with the sim API: the script's global table (env), the driver's own
--- protected call, and the per-step budget. The script never sees this file's locals.
+-- swarmforage.lua.sandbox (what is refused; lua-check reads the same lists). It returns the
+-- box that sim.lua fills with the sim API: the script's global table (env), the driver's own
+-- protected calls, and the per-step budget. The script never sees this file's locals.
 --
 -- Limits: a count hook every `hook_every` instructions charges the step's budget and calls
 -- Python (`tick`) so that a pending Ctrl-C surfaces. Once the budget is spent or Ctrl-C is
@@ -19,7 +20,7 @@ if jit then jit.off() end  -- compiled traces would skip the count hook
 local sethook, traceback = debug.sethook, debug.traceback
 local raw_pcall, raw_xpcall, raw_load = pcall, xpcall, load
 local create, resume, yield = coroutine.create, coroutine.resume, coroutine.yield
-local error, format, select, type = error, string.format, select, type
+local error, format = error, string.format
 local pairs, setmetatable, tostring = pairs, setmetatable, tostring
 local tick = cfg.tick
 

@@ -300,7 +300,9 @@ local function time(t) if t == nil then return floor(now) end return real_time(t
 os_.time = time
 function os_.clock() return now end
 function os_.date(fmt, t) return real_date(fmt, t or time()) end
-function os_.exit() error('os.exit is not supported by swarmforage (it would end the whole run)', 2) end
+function os_.exit()
+  error('os.exit is not supported by swarmforage (it would end the whole run)', 2)
+end
 
 -- The driver: script styles, instruction budget, steps ---------------------------------------
 local driver, chunk, style = {}, nil, nil
