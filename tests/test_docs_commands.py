@@ -40,6 +40,13 @@ def test_every_command_has_help(path):
     assert result.output.startswith("Usage: ") and "Traceback" not in result.output
 
 
+def test_watch_help_says_what_its_trial_option_does():
+    """``watch`` runs a trial of a scenario: its --trial is not an index into a recording."""
+    result = CliRunner().invoke(main, ["watch", "--help"], catch_exceptions=False)
+    trial = result.output.split("--trial", 1)[1].split("--robot", 1)[0]
+    assert "recording" not in trial and "seed" in trial
+
+
 def readme_commands() -> list[tuple[int, list[str]]]:
     """(block number, argv) of each command in the README's ```bash blocks, in order,
     without the ones NOT_RUN (a line may chain several with &&; comments dropped)."""
