@@ -178,6 +178,9 @@ def main() -> None:
 
     Start with `swarmforage reproduce` (the paper's study), `swarmforage scenarios list`
     and `swarmforage run SCENARIO`.
+
+    Errors are one line on stderr: exit status 2 for input to fix, 1 for a failure at run
+    time. An internal error (a bug) says so; SWARMFORAGE_DEBUG=1 shows its traceback.
     """
 
 
