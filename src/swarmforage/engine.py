@@ -32,19 +32,21 @@ _CONTROLLER_STREAMS = 0xC0_17_00
 
 
 class CountSeries:
-    """The ``(B, T + 1)`` int16 collected-count series of a batch, in one array that grows
-    by doubling (or is reserved whole by :meth:`Simulation.run`): 2 bytes a trial and step,
-    where a list of per-step arrays costs a hundred bytes of Python object a step."""
+    """The ``(B, T + 1)`` collected-count series of a batch, in one array that grows by
+    doubling (or is reserved whole by :meth:`Simulation.run`): 2 bytes a trial and step,
+    where a list of per-step arrays costs a hundred bytes of Python object a step. int16,
+    or int32 when there are more disks than int16 counts (whose counts would wrap)."""
 
-    def __init__(self, first: np.ndarray) -> None:
-        self._data = np.empty((first.shape[0], 1), np.int16)
+    def __init__(self, first: np.ndarray, disks: int) -> None:
+        self.dtype = np.int16 if disks <= np.iinfo(np.int16).max else np.int32
+        self._data = np.empty((first.shape[0], 1), self.dtype)
         self._data[:, 0] = first
         self._size = 1
 
     def reserve(self, columns: int) -> None:
         """Room for ``columns`` steps in all (counting those held)."""
         if columns > self._data.shape[1]:
-            grown = np.empty((self._data.shape[0], columns), np.int16)
+            grown = np.empty((self._data.shape[0], columns), self.dtype)
             grown[:, :self._size] = self._data[:, :self._size]
             self._data = grown
 
@@ -111,7 +113,7 @@ class Simulation:
                                     camera=self.scenario.camera)
         self.controller = (self._controller_factory(context) if self._controller_factory
                            else build_controller(self.scenario.controller, context))
-        self._counts = CountSeries(self.state.collected_count)
+        self._counts = CountSeries(self.state.collected_count, self.state.disks_xy.shape[1])
         self.recorder = (Recorder(self.record_spec, batch) if self.record_spec is not None
                          else None)
 

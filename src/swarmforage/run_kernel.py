@@ -280,7 +280,7 @@ def advance(sim, steps: int, progress=None) -> None:
         noise = (np.stack([sensor_noise(sc.proximity, sim.rng, step, robots)
                            for step in range(first, first + chunk)]) if noisy
                  else np.zeros((chunk, 0, 0, 0)))
-        counts = np.empty((batch, chunk), np.int16)
+        counts = np.empty((batch, chunk), sim._counts.dtype)
         record, times = _record_block(sim.recorder, batch, first, chunk, slots)
         run(first, chunk, world, sensing, control, noise, scratch, blobs, counts, record)
         if sim.recorder is not None:
