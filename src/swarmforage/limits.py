@@ -22,12 +22,12 @@ RECORD_ROBOT_BYTES = 24 + 8 + 1 + 32
 RECORD_BLOB_BYTES = 1 + 24 + 1 + 4
 
 
-def _steps(batch: "Batch") -> int:
+def _steps(batch: Batch) -> int:
     """Steps of one trial of ``batch`` (what ``Simulation.run`` simulates)."""
     return round(batch.scenario.run.duration / batch.scenario.physics.dt)
 
 
-def recording_bytes(batch: "Batch") -> int:
+def recording_bytes(batch: Batch) -> int:
     """A batch's recording, twice: its blocks, then joined (``Recorder.finish``)."""
     if batch.record is None:
         return 0
@@ -38,7 +38,7 @@ def recording_bytes(batch: "Batch") -> int:
     return 2 * trials * frames * sc.robots.count * per_robot
 
 
-def run_memory(batches: Sequence["Batch"]) -> int:
+def run_memory(batches: Sequence[Batch]) -> int:
     """Estimated peak bytes of a run of ``batches``: every trial's counts table, joined at
     the end, plus the largest batch's recording (each is saved and dropped in turn)."""
     rows = sum(len(b.trials) * (_steps(b) + 1) for b in batches)
@@ -51,7 +51,7 @@ def available_memory() -> int:
     return psutil.virtual_memory().available
 
 
-def check_memory(batches: Sequence["Batch"]) -> None:
+def check_memory(batches: Sequence[Batch]) -> None:
     """Refuse (:class:`ConfigError`) a run whose estimated memory exceeds what is available."""
     need, have = run_memory(batches), available_memory()
     if need <= have:

@@ -20,7 +20,8 @@ import numpy as np
 from . import epuck
 from .camera.spec import CameraSpec
 from .errors import ConfigError
-from .layout import MAX_COVER, ROBOT_GAP, disk_room, random_disks, random_poses, robot_room
+from .layout import (MAX_COVER, ROBOT_GAP, disk_room, random_disks, random_poses,
+                     robot_room)
 from .schema import from_mapping, option, to_mapping
 
 Pose = tuple[float, float, float]
