@@ -71,7 +71,8 @@ def test_a_trial_of_more_than_1e8_steps_is_refused_naming_duration_and_dt(run, p
     assert "physics.dt" in str(err) and "100,000,000 steps" in str(err)
 
 
-@pytest.mark.parametrize("value", [float("inf"), float("-inf"), float("nan"), 10 ** 400])
+@pytest.mark.parametrize("value", [float("inf"), float("-inf"), float("nan"), 10 ** 400],
+                         ids=["inf", "-inf", "nan", "int-beyond-float"])
 def test_every_float_key_must_be_finite(value):
     rounds = [[[0.0, 0.0, value]]] * 4
     _refused("robots.rounds[0][0][2]", robots={"rounds": rounds})
