@@ -187,7 +187,8 @@ def test_a_bad_record_selection_exits_2(tmp_path):
 
 def test_an_unknown_scenario_name_lists_the_built_ins(tmp_path):
     result = invoke("run", "paper-2robots", "--out", tmp_path / "out")
-    assert result.exit_code == 2 and "paper-1robot, paper-5robots" in result.stderr
+    assert result.exit_code == 2 and ("paper-1robot, paper-1robot-text, paper-5robots, "
+                                      "paper-5robots-text") in result.stderr
     assert not (tmp_path / "out").exists()
 
 
