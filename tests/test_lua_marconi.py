@@ -121,7 +121,7 @@ def test_lua_dfsm_collects_like_the_python_controller(name, duration):
     differ by at most the pooled standard deviation (two identical controllers miss that
     with probability about 0.2 % per round at 20 trials), and a Mann-Whitney test over all
     trials does not reject equality at 1 %."""
-    scenario = load_scenario(name)
+    scenario = load_scenario(f"{name}-text")  # marconi2019.lua's switches are the text's
     scenario = scenario.replace(run=dataclasses.replace(scenario.run, trials=20))
     lua = scenario.replace(controller=LUA)
     python_all, lua_all = [], []
