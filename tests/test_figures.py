@@ -142,7 +142,7 @@ def test_the_collection_band_stays_within_what_the_trials_collected(trials):
                            "time": np.tile(np.arange(4) * 0.05, len(series)),
                            "collected": series.reshape(-1)})
     ax = figures.collected_over_time(counts, load_scenario("paper-5robots")).axes[0]
-    band = [c for c in ax.collections if isinstance(c, PolyCollection)][0]
+    band = next(c for c in ax.collections if isinstance(c, PolyCollection))
     ys = band.get_paths()[0].vertices[:, 1]
     assert series.min() <= ys.min() and ys.max() <= series.max() <= 40
 

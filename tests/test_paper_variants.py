@@ -30,9 +30,12 @@ def test_the_builtin_paper_scenarios_are_the_code_variant(name):
 def test_the_text_scenarios_differ_only_in_the_text_options(base):
     code, text = load_scenario(base), load_scenario(f"{base}-text")
     assert text.controller.options == TEXT
-    strip = lambda sc: {**sc.to_dict(), "name": None, "description": None,  # noqa: E731
-                        "controller": {**sc.to_dict()["controller"], "options": None}}
-    assert strip(code) == strip(text)
+
+    def rest(sc):
+        data = sc.to_dict()
+        return {**data, "name": None, "description": None,
+                "controller": {**data["controller"], "options": None}}
+    assert rest(code) == rest(text)
 
 
 def test_both_variants_of_a_scenario_share_the_trial_seeds():

@@ -113,11 +113,11 @@ def block(summaries: Summaries, stamp: str, seconds: float) -> str:
                      for v in VARIANTS for t in TRIALS)
     return "\n".join([
         BEGIN,
-        f"Measured at commit {stamp} (swarmforage {__version__}, master seed {SEED}) by "
-        f"`python -m tools.readme_tables`, which ran {runs} in {seconds:.0f} s and wrote "
-        "this block. `code`: `paper-1robot` / `paper-5robots` (the default); `text`: "
-        "`paper-1robot-text` / `paper-5robots-text`. Both variants run the same trial "
-        "seeds, and each 50-trial run's first 10 trials are its 10-trial run.",
+        (f"Measured at commit {stamp} (swarmforage {__version__}, master seed {SEED}) by "
+         f"`python -m tools.readme_tables`, which ran {runs} in {seconds:.0f} s and wrote "
+         "this block. `code`: `paper-1robot` / `paper-5robots` (the default); `text`: "
+         "`paper-1robot-text` / `paper-5robots-text`. Both variants run the same trial "
+         "seeds, and each 50-trial run's first 10 trials are its 10-trial run."),
         "", tables(summaries), END])
 
 
