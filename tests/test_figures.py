@@ -176,3 +176,15 @@ def test_initial_poses_draws_the_robots_where_the_scenario_puts_them(results):
         disks = [c for c in ax.collections if isinstance(c, PatchCollection)]
         assert len(disks) == 1 and len(disks[0].get_paths()) == 40
         assert ax.get_xlabel() == "x [m]" and ax.get_aspect() == 1.0
+
+
+def test_initial_poses_ring_the_disks_under_a_start_pose():
+    sc = load_scenario("paper-5robots")
+    np.testing.assert_allclose(figures.disks_under_start(sc, 3), [[0.7, 0.625]])
+    assert len(figures.disks_under_start(sc, 1)) == 0
+    np.testing.assert_allclose(figures.disks_under_start(load_scenario("paper-1robot"), 0),
+                               [[-0.675, -0.7]])
+    fig = figures.initial_poses(sc)
+    rings = [c for c in fig.axes[3].collections if isinstance(c, PathCollection)]
+    np.testing.assert_allclose(rings[0].get_offsets(), [[0.7, 0.625]])
+    assert "ringed red" in fig.get_suptitle()

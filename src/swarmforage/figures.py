@@ -32,7 +32,7 @@ from .storage import Results, slug, write_atomic  # noqa: E402
 
 FORMATS = ("png", "svg")
 _ROUND_COLOURS = matplotlib.colormaps["tab10"].colors
-_DISK_GREEN, _ROBOT, _PAPER = "#2ca02c", "#1f3a93", "#7f7f7f"
+_DISK_GREEN, _ROBOT, _PAPER, _UNDER = "#2ca02c", "#1f3a93", "#7f7f7f", "#d62728"
 #: Lower and upper percentile of every spread drawn (the paper's "68 % of the time").
 PERCENTILES = (16.0, 84.0)
 
@@ -211,9 +211,18 @@ def per_round(trials: pd.DataFrame, scenario: Scenario, metric: str) -> Figure:
     return fig
 
 
+def disks_under_start(scenario: Scenario, round_index: int) -> np.ndarray:
+    """``(K, 2)`` centres of the disks a start pose of round ``round_index`` (0-based)
+    overlaps: a property of the scene and the poses, worth seeing (docs/model.md)."""
+    disks, poses = scenario.disk_positions(), scenario.initial_poses(round_index)
+    gap = np.hypot(*(disks[:, None, :] - poses[None, :, :2]).transpose(2, 0, 1))
+    return disks[(gap < scenario.robots.radius + scenario.disks.radius).any(axis=1)]
+
+
 def initial_poses(scenario: Scenario) -> Figure:
     """(d) Each round's initial robot poses in the arena, with the disks (to scale; the
-    heading arrows are longer than a body so that they can be read)."""
+    heading arrows are longer than a body so that they can be read); a disk under a start
+    pose is ringed in red."""
     rounds = scenario.round_numbers
     cols = min(len(rounds), 2)
     rows = -(-len(rounds) // cols)
@@ -222,6 +231,7 @@ def initial_poses(scenario: Scenario) -> Figure:
     half, wall = scenario.arena.half, scenario.arena.wall_thickness
     disks = scenario.disk_positions()
     arrow = 0.2 * half
+    ringed = False
     for ax in axes.flat[len(rounds):]:
         ax.set_visible(False)
     for ax, r in zip(axes.flat, rounds):
@@ -230,6 +240,10 @@ def initial_poses(scenario: Scenario) -> Figure:
         ax.add_patch(Rectangle((-half, -half), 2 * half, 2 * half, color="0.97"))
         ax.add_collection(PatchCollection([Circle(xy, scenario.disks.radius) for xy in disks],
                                           color=_DISK_GREEN, alpha=0.55, lw=0))
+        under = disks_under_start(scenario, r - 1)
+        ringed = ringed or len(under) > 0
+        ax.scatter(under[:, 0], under[:, 1], s=150, facecolors="none", edgecolors=_UNDER,
+                   lw=1.3, zorder=2)
         poses = scenario.initial_poses(r - 1)
         for i, (x, y, heading) in enumerate(poses):
             ax.add_patch(Circle((x, y), scenario.robots.radius, facecolor=_ROBOT,
@@ -247,5 +261,6 @@ def initial_poses(scenario: Scenario) -> Figure:
                xlabel="x [m]", ylabel="y [m]")
     count = scenario.robots.count
     fig.suptitle(f"{scenario.name}: initial poses of {count} robot{'s' * (count > 1)} "
-                 f"(arrows: heading) and {len(disks)} disks (green)")
+                 f"(arrows: heading) and {len(disks)} disks (green)"
+                 + ("\nringed red: a disk that a robot overlaps at the start" if ringed else ""))
     return fig
