@@ -17,8 +17,7 @@ from .camera import make_camera
 from .camera.spec import CameraScene
 from .controllers import ControllerContext, Observation, build_controller
 from .errors import ControllerError
-from .physics import (collect_disks, integrate,
-                      motor_response, resolve_contacts)
+from .physics import collect_disks, make_contacts, motor_response
 from .proximity import read_proximity
 from .recording import Recorder, RecordSpec, scene_meta
 from .results import BatchResult
@@ -73,6 +72,8 @@ class Simulation:
             self.trial_ids = np.arange(self.seeds.size)
         batch = self.seeds.size
         self.state: WorldState = initial_state(self.scenario, self.round_number, batch)
+        self.contacts = make_contacts(self.scenario.physics, self.state.poses,
+                                      self.scenario.robots.radius, self.scenario.arena.half)
         self.rng = TrialRandom(self.seeds.astype(np.uint64))
         n = self.state.poses.shape[1]
         context = ControllerContext(batch=batch, robots=n, dt=self.dt,
@@ -110,8 +111,9 @@ class Simulation:
     def act(self, command: np.ndarray) -> np.ndarray:
         """Drive the wheels for one step; returns ``(B, D)`` the robot collecting each disk
         this step (-1 for none). Commands are clamped to the e-puck's +-6.24 rad/s.
-        Runs ``physics_kernel`` when numba is enabled, else ``physics``: the same numbers."""
-        if numba_enabled():
+        Runs ``physics_kernel`` when numba is enabled, else ``physics``: the same numbers
+        (rigid contacts: always ``physics`` with ``contacts_rigid``)."""
+        if numba_enabled() and self.scenario.physics.contacts == "kinematic":
             from .physics_kernel import act_on
             return act_on(self.state, command, self.scenario)
         sc, s = self.scenario, self.state
@@ -120,10 +122,7 @@ class Simulation:
         for _ in range(sc.physics.substeps):
             s.wheels = np.clip(motor_response(s.wheels, command, h, sc.physics),
                                -epuck.MAX_WHEEL_SPEED, epuck.MAX_WHEEL_SPEED)  # ulp safety
-            moved = integrate(s.poses, s.wheels, h)
-            moved[..., :2] = resolve_contacts(s.poses[..., :2], moved[..., :2],
-                                              sc.robots.radius, sc.arena.half)
-            s.poses = moved
+            s.poses = self.contacts.move(s.poses, s.wheels, h)
         newly = collect_disks(s.poses, s.disks_xy, s.collected_by, sc.disks.collect_radius)
         hit = newly >= 0
         s.collected_by = np.where(hit, newly, s.collected_by).astype(np.int32)
@@ -167,7 +166,8 @@ class Simulation:
         """Step until ``duration`` [s] (default: the scenario's) and return the results.
         ``progress`` is called with the number of steps just done (for progress bars).
         With numba, the paper's controller runs many steps per compiled call
-        (``run_kernel``): the numbers :meth:`step` would give, faster."""
+        (``run_kernel``, kinematic contacts only): the numbers :meth:`step` would give,
+        faster."""
         duration = self.scenario.run.duration if duration is None else duration
         steps = int(round(duration / self.dt)) - self.state.step
         if steps > 0 and numba_enabled():

@@ -2,6 +2,9 @@
 
 Robots are discs of one radius in a square arena. Disks on the floor never collide with
 anything; they are collected when a robot centre comes within the collection radius.
+How robots move in contact is ``physics.contacts``: kinematic (exact arcs, then overlaps
+pushed apart; the default, here) or rigid (discs with mass, ``contacts_rigid``), both
+behind :func:`make_contacts`.
 """
 
 from __future__ import annotations
@@ -9,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import epuck
+from .errors import ConfigError
 from .neighbours import pairs_between, pairs_within
 from .scenario import PhysicsSpec
 
@@ -97,6 +101,43 @@ def resolve_contacts(previous_xy: np.ndarray, xy: np.ndarray, radius: float,
             return xy
         stuck |= bad
         xy = np.where(stuck[..., None], previous_xy, xy)
+
+
+class KinematicContacts:
+    """``physics.contacts = "kinematic"``: each robot drives its exact arc, then overlaps
+    are pushed apart (:func:`resolve_contacts`); robots have no mass."""
+
+    def __init__(self, radius: float, half: float) -> None:
+        self.radius, self.half = radius, half
+
+    def move(self, poses: np.ndarray, wheels: np.ndarray, h: float) -> np.ndarray:
+        """Poses ``(B, N, 3)`` after driving ``wheels`` [rad/s] for ``h`` [s] in contact."""
+        moved = integrate(poses, wheels, h)
+        moved[..., :2] = resolve_contacts(poses[..., :2], moved[..., :2], self.radius,
+                                          self.half)
+        return moved
+
+
+def rigid_contacts_class(key: str = "physics.contacts") -> type:
+    """``contacts_rigid.RigidContacts``, or a ConfigError at ``key`` when pymunk (the
+    optional ``rigid`` extra) is not installed."""
+    try:
+        from .contacts_rigid import RigidContacts
+    except ModuleNotFoundError as err:
+        if err.name != "pymunk":
+            raise
+        raise ConfigError(key, "'rigid' needs pymunk, which is not installed",
+                          allowed="kinematic; or rigid after `pip install swarmforage[rigid]`",
+                          value="rigid") from None
+    return RigidContacts
+
+
+def make_contacts(spec: PhysicsSpec, poses: np.ndarray, radius: float, half: float):
+    """The contacts stage ``spec.contacts`` names for a batch starting at ``poses``
+    ``(B, N, 3)``: an object whose ``move(poses, wheels, h)`` gives the poses after ``h``."""
+    if spec.contacts == "rigid":
+        return rigid_contacts_class()(poses, radius, half)
+    return KinematicContacts(radius, half)
 
 
 def collect_disks(poses: np.ndarray, disks_xy: np.ndarray, collected_by: np.ndarray,

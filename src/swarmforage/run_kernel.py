@@ -232,9 +232,10 @@ NOISE_FLOATS = 1 << 20
 
 
 def supports_scenario(scenario) -> bool:
-    """Whether batches of ``scenario`` run here: the paper's controller and the fast
-    camera."""
-    return scenario.controller.name == "marconi2019" and scenario.camera.model == "fast"
+    """Whether batches of ``scenario`` run here: the paper's controller, the fast camera
+    and kinematic contacts (rigid ones are a Python stage, ``contacts_rigid``)."""
+    return (scenario.controller.name == "marconi2019" and scenario.camera.model == "fast"
+            and scenario.physics.contacts == "kinematic")
 
 
 def supports(sim) -> bool:

@@ -147,6 +147,16 @@ class PhysicsSpec:
     max_wheel_acceleration: float = option(200.0, low=0.0, low_open=True, high=1e6,
                                            unit="rad/s^2",
                                            help="acceleration bound of the 'limited' motor")
+    contacts: str = option("kinematic", choices=("kinematic", "rigid"),
+                           help="kinematic: exact arcs, overlaps pushed apart, no mass; "
+                                "rigid: discs with mass that push and slide (pymunk, the "
+                                "'rigid' extra; Python per step, slower; docs/model.md)",
+                           source="our choice: kinematic as in the study's numbers")
+
+    def check(self, key: str) -> None:
+        if self.contacts == "rigid":
+            from .physics import rigid_contacts_class  # late import: physics needs scenario
+            rigid_contacts_class(f"{key}.contacts" if key else "contacts")
 
 
 @dataclass(frozen=True)
