@@ -28,8 +28,8 @@ GRAVITY = 9.81
 #: the traction). Our choice, rubber tyres on a smooth floor.
 MU_DRIVE = 0.6
 #: Wheel-floor friction of a robot whose wheels are commanded to stand still: pushed, its
-#: wheels skid (kinetic friction). Our choice; below ``MU_DRIVE`` so a driving robot can push
-#: a stopped one, as it can in V-REP and on a real floor.
+#: wheels skid (kinetic friction). Our choice; below ``MU_DRIVE`` so that a driving robot
+#: can push a stopped one (with one value, a head-on push stalls: both joints saturate).
 MU_STOPPED = 0.4
 #: Friction of each body or wall surface; Chipmunk multiplies the two of a contact (0.25).
 SURFACE_FRICTION = 0.5
@@ -41,8 +41,10 @@ WALL_RADIUS = 0.05
 MAX_STEP = 0.01
 #: Overlap [m] Chipmunk leaves unresolved between touching bodies (its collision slop).
 SLOP = 1e-4
-#: Documented bound [m] on any overlap, robot-robot or robot-wall, after a step (tested).
-OVERLAP_BOUND = 2e-3
+#: Bound [m] on any overlap, robot-robot or robot-wall, after a step (tested): Chipmunk
+#: moves bodies before it solves contacts, so two robots closing at full speed (2 x 0.128
+#: m/s) can overlap by what they close in one ``MAX_STEP`` (2.6 mm), plus ``SLOP``.
+OVERLAP_BOUND = 3e-3
 #: Constraint solver iterations per Chipmunk step (Chipmunk's default).
 ITERATIONS = 10
 
