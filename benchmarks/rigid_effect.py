@@ -4,12 +4,13 @@
 Runs every round of both paper scenarios with ``physics.contacts`` kinematic and rigid
 (the same trial seeds) and prints, per round, foraging (disks by 60 s) and, for 5 robots,
 aggregation (robots grouped at 120 s) as mean +- std, Welch's p-value of the difference,
-and the shares of robot-steps touching a wall and within IR range of one; then the cost
-per robot-step of the whole simulation step by step (numba on), of its act stage alone,
+and the shares of robot-steps touching a wall, within IR range of one and touching
+another robot; then the CPU cost (this process's CPU time, all its threads) per robot-
+step of the whole simulation step by step (numba on), of its act stage alone,
 and for kinematic of the run kernel (rigid never uses it), with the seconds and robot-
 steps behind it so that runs split by scenario and round can be summed. The lone robot's
 trials stop at the foraging time (aggregation needs two robots). Kinematic runs step by
-step (wall shares, stage cost) only in ``DETAIL_ROUNDS``, elsewhere in the run kernel
+step (contact shares, stage cost) only in ``DETAIL_ROUNDS``, elsewhere in the run kernel
 only, which gives the same numbers. Numbers, not assertions: the machine may be shared.
 """
 
@@ -44,34 +45,52 @@ def _with_contacts(scenario, contacts: str, trials: int):
                                                     duration=duration))
 
 
-def _wall_shares(sim: Simulation) -> np.ndarray:
-    """Shares of the robots touching a wall, and within IR range of one (sensed)."""
-    sc = sim.scenario
-    gap = sc.arena.half - sc.robots.radius - np.abs(sim.state.poses[..., :2]).max(axis=-1)
-    return np.array([(gap <= TOUCHING).mean(), (gap <= sc.proximity.range).mean()])
+class _CpuTimer(StageTimer):
+    """A stage timer on this process's CPU time, which a shared machine does not inflate."""
+
+    def start(self) -> None:
+        self.steps += 1
+        self._last = time.process_time()
+
+    def lap(self, stage: str) -> None:
+        now = time.process_time()
+        self.totals[stage] += now - self._last
+        self._last = now
+
+
+def _contact_shares(sim: Simulation) -> np.ndarray:
+    """Shares of the robots touching a wall, within IR range of one (sensed), and
+    touching another robot."""
+    sc, xy = sim.scenario, sim.state.poses[..., :2]
+    gap = sc.arena.half - sc.robots.radius - np.abs(xy).max(axis=-1)
+    apart = np.linalg.norm(xy[:, :, None] - xy[:, None], axis=-1) - 2 * sc.robots.radius
+    apart[:, np.arange(xy.shape[1]), np.arange(xy.shape[1])] = np.inf
+    return np.array([(gap <= TOUCHING).mean(), (gap <= sc.proximity.range).mean(),
+                     (apart.min(axis=-1) <= TOUCHING).mean()])
 
 
 def _play(scenario, round_number: int, detail: bool
           ) -> tuple[object, np.ndarray | None, dict[str, float]]:
-    """Trial frame, shares of robot-steps touching / near a wall (None without ``detail``)
-    and seconds: step by step and its act stage (with ``detail``), the run kernel (when it
-    applies)."""
+    """Trial frame, :func:`_contact_shares` over the robot-steps (None without ``detail``)
+    and CPU seconds: step by step and its act stage (with ``detail``), the run kernel (when
+    it applies)."""
     seconds: dict[str, float] = {}
     frame = shares = None
     if detail:
         sim = Simulation(scenario, round_number)
-        sim.timer = StageTimer()  # a timer keeps the run kernel off: every step in Python
+        sim.timer = _CpuTimer()  # a timer keeps the run kernel off: every step in Python
         steps = int(round(scenario.run.duration / scenario.physics.dt))
-        shares, start = np.zeros(2), time.perf_counter()
+        shares, start = np.zeros(3), time.process_time()
         for _ in range(steps):
             sim.step()
-            shares += _wall_shares(sim)
+            shares += _contact_shares(sim)
         frame, shares = trial_frame(sim.run(), scenario), shares / steps
-        seconds = {"step by step": time.perf_counter() - start, "act": sim.timer.totals["act"]}
+        seconds = {"step by step": time.process_time() - start,
+                   "act": sim.timer.totals["act"]}  # both include the shares' arithmetic
     if supports_scenario(scenario):
-        start = time.perf_counter()
+        start = time.process_time()
         frame = trial_frame(Simulation(scenario, round_number).run(), scenario)
-        seconds["run kernel"] = time.perf_counter() - start
+        seconds["run kernel"] = time.process_time() - start
     return frame, shares, seconds
 
 
@@ -93,8 +112,8 @@ def main(argv: list[str] | None = None) -> None:
                         help="only this round (repeatable; default: all)")
     args = parser.parse_args(argv)
     print("| scenario | round | metric | kinematic | rigid | Welch p | touching wall "
-          "kin / rigid | near wall kin / rigid |")
-    print("|---|---|---|---|---|---|---|---|")
+          "kin / rigid | near wall kin / rigid | touching a robot kin / rigid |")
+    print("|---|---|---|---|---|---|---|---|---|")
     cost: dict[str, list[float]] = {}
     for name in args.scenario or SCENARIOS:
         base = load_scenario(name)
@@ -117,9 +136,10 @@ def main(argv: list[str] | None = None) -> None:
                 rig = frames["rigid"][metric].to_numpy(float)
                 p = ttest_ind(kin, rig, equal_var=False).pvalue if kin.std() + rig.std() else 1.0
                 print(f"| {name} | {round_number} | {metric} | {_fmt(kin)} | {_fmt(rig)} | "
-                      f"{p:.3f} | {_shares(shares, 0)} | {_shares(shares, 1)} |", flush=True)
+                      f"{p:.3f} | {_shares(shares, 0)} | {_shares(shares, 1)} | "
+                      f"{_shares(shares, 2)} |", flush=True)
     print()
-    print("| contacts: path | µs / robot-step | seconds | robot-steps |")
+    print("| contacts: path | CPU µs / robot-step | CPU seconds | robot-steps |")
     print("|---|---|---|---|")
     for key, (seconds, robot_steps) in cost.items():
         print(f"| {key} | {seconds / robot_steps * 1e6:.1f} | {seconds:.2f} | {robot_steps} |")
