@@ -194,8 +194,11 @@ def test_lua_check_reports_each_refused_call(tmp_path):
     assert runner.invoke(lua_main, ["check", "--trusted", str(script)]).exit_code == 0
 
 
-def test_lua_check_of_a_toml_file_is_a_one_line_error(tmp_path):
-    result = CliRunner().invoke(lua_main, ["check", str(examples_folder() / "forager.toml")])
+@pytest.mark.parametrize("name", ["forager.toml", "scenario.txt"])
+def test_lua_check_of_a_toml_file_is_a_one_line_error(tmp_path, name):
+    path = tmp_path / name
+    path.write_text((examples_folder() / "forager.toml").read_text())
+    result = CliRunner().invoke(lua_main, ["check", str(path)])
     assert result.exit_code == 2
     assert len(result.output.strip().splitlines()) == 1
     assert "not a Lua script" in result.output

@@ -7,7 +7,9 @@ run; 2 when SCRIPT is not a Lua text file (a scenario's TOML, say).
 
 from __future__ import annotations
 
+import tomllib
 from pathlib import Path
+from typing import NoReturn
 
 import click
 
@@ -23,14 +25,27 @@ def lua_check(script: str, trusted: bool) -> None:
     """List the sim.* calls SCRIPT (a V-REP child script) makes and which are supported,
     and the calls swarmforage's Lua sandbox refuses."""
     if Path(script).suffix.lower() == ".toml":
-        click.echo(f"error: {script} is a scenario (TOML), not a Lua script; check the file "
-                   "its controller.options.script names", err=True)
-        raise SystemExit(2)
+        _not_a_script(f"{script} is a scenario (TOML), not a Lua script; check the file its "
+                      "controller.options.script names")
     try:
         report = check_script(script, trusted=trusted)
     except UnicodeDecodeError:
-        click.echo(f"error: {script} is not a text file (a Lua script is text)", err=True)
-        raise SystemExit(2) from None
+        _not_a_script(f"{script} is not a text file (a Lua script is text)")
+    if report.syntax_error is not None and _is_toml(Path(script).read_text()):
+        _not_a_script(f"{script} is TOML (a scenario?), not a Lua script; check the file its "
+                      "controller.options.script names")
     click.echo(report.format())
     if not report.ok:
         raise SystemExit(1)
+
+
+def _is_toml(text: str) -> bool:
+    try:
+        return bool(tomllib.loads(text))
+    except tomllib.TOMLDecodeError:
+        return False
+
+
+def _not_a_script(message: str) -> NoReturn:
+    click.echo(f"error: {message}", err=True)
+    raise SystemExit(2)
