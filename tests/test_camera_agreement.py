@@ -4,7 +4,9 @@ The product promise: over >= 300 seeded random robot views (disks scattered with
 few robots around), >= 98 % of the reference's blobs are matched by source in the fast
 camera's output, with position within 1 pixel and size within 20 %. Categories that are
 harder (partly hidden disks, merged blobs, disks cut by the image border, robot blobs) are
-measured separately and printed (``pytest -s``).
+measured separately and printed (``pytest -s``). What the controller reads of a matched blob
+(orientation zero or not: how it tells an e-puck from a disk; the angle; the colour; the box
+width and height) must agree at the same >= 98 % rate.
 """
 
 from __future__ import annotations
@@ -99,6 +101,48 @@ def test_fast_camera_agrees_with_reference(measured):
     assert overall.rate("agree") >= 0.995, overall.misses[:20]
 
 
+def controller_fields(ref, fast) -> dict[str, float]:
+    """Pair every reference blob with the fast blob of the same source nearest to it (as
+    ``compare`` does) and return the share of reference blobs whose controller-visible
+    fields agree: orientation zero vs non-zero, the angle (within 1 deg where both are
+    non-zero), colour, width and height (within 1 px); unmatched blobs count as failures.
+    ``robot_turned`` is the number of reference robot blobs with non-zero orientation."""
+    ok = {"zero": 0, "angle": 0, "colour": 0, "width": 0, "height": 0}
+    total = turned = 0
+    batch, robots, _ = ref.valid.shape
+    for b in range(batch):
+        for n in range(robots):
+            free = list(np.nonzero(fast.valid[b, n])[0])
+            for k in np.nonzero(ref.valid[b, n])[0]:
+                total += 1
+                turned += bool(ref.source[b, n, k] < 0 and ref.orientation[b, n, k] != 0)
+                same = [c for c in free if fast.source[b, n, c] == ref.source[b, n, k]]
+                if not same:
+                    continue
+                dist = [np.hypot(fast.x[b, n, c] - ref.x[b, n, k],
+                                 fast.y[b, n, c] - ref.y[b, n, k]) for c in same]
+                c = same[int(np.argmin(dist))]
+                free.remove(c)
+                ro, fo = ref.orientation[b, n, k], fast.orientation[b, n, c]
+                ok["zero"] += (ro != 0) == (fo != 0)
+                ok["angle"] += (ro == 0 and fo == 0) or (
+                    ro != 0 and fo != 0 and abs(ro - fo) <= np.radians(1.0))
+                ok["colour"] += ref.colour[b, n, k] == fast.colour[b, n, c]
+                ok["width"] += abs(ref.width[b, n, k] - fast.width[b, n, c]) * RES <= 1.0
+                ok["height"] += abs(ref.height[b, n, k] - fast.height[b, n, c]) * RES <= 1.0
+    return {**{k: v / total for k, v in ok.items()}, "blobs": total, "robot_turned": turned}
+
+
+def test_fast_camera_agrees_on_what_the_controller_reads(measured):
+    """Measured 100 % on orientation, angle, width and height, 99.9 % on colour."""
+    _, _, ref, fast, _ = measured
+    rates = controller_fields(ref, fast)
+    print(rates)
+    assert rates["blobs"] >= 1000 and rates["robot_turned"] >= 50
+    for field in ("zero", "angle", "colour", "width", "height"):
+        assert rates[field] >= 0.98, (field, rates)
+
+
 @pytest.mark.parametrize("appearance", ["green", "invisible"])
 def test_agreement_other_appearances(appearance):
     spec = CameraSpec(max_blobs=64, robot_appearance=appearance)
@@ -108,10 +152,17 @@ def test_agreement_other_appearances(appearance):
     result = compare(ref, fast, RES)
     assert result.rate("agree") >= 0.98, result.misses[:20]
     assert result.rate("colour_ok") >= 0.98
+    rates = controller_fields(ref, fast)
+    for field in ("zero", "angle", "colour", "width", "height"):
+        assert rates[field] >= 0.98, (field, rates)
 
 
 def test_agreement_tilted_higher_camera():
     spec = CameraSpec(max_blobs=64, tilt_deg=12.0, height=0.035)
     scene = random_scene(seed=8, batch=12)
-    result = compare(ReferenceCamera(spec).observe(scene), FastCamera(spec).observe(scene), RES)
+    ref, fast = ReferenceCamera(spec).observe(scene), FastCamera(spec).observe(scene)
+    result = compare(ref, fast, RES)
     assert result.rate("agree") >= 0.98, result.misses[:20]
+    rates = controller_fields(ref, fast)
+    for field in ("zero", "angle", "colour", "width", "height"):
+        assert rates[field] >= 0.98, (field, rates)
