@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
 from swarmforage import Simulation, load_scenario
@@ -44,6 +44,25 @@ def scenes(draw):
     return sc, draw(st.lists(st.integers(0, 2**40), min_size=1, max_size=3))
 
 
+def check_collection(s, previous_by, previous_step, radius: float) -> None:
+    """Collection after one step, from the poses alone: a disk collected before keeps
+    its collector and step; a disk collected now went to the nearest robot (lowest index
+    on ties) strictly within ``radius``, at the step just taken; a disk left alone has no
+    robot within ``radius``."""
+    xy = s.poses[..., :2]
+    d2 = ((xy[:, :, None, :] - s.disks_xy[:, None, :, :]) ** 2).sum(-1)  # (B, N, D)
+    nearest = d2.argmin(axis=1)
+    nearest_d2 = d2.min(axis=1)
+    was = previous_by >= 0
+    now = (s.collected_by >= 0) & ~was
+    assert np.array_equal(s.collected_by[was], previous_by[was])
+    assert np.array_equal(s.collected_step[was], previous_step[was])
+    assert np.array_equal(s.collected_by[now], nearest[now])
+    assert np.all(nearest_d2[now] < radius ** 2)
+    assert np.all(s.collected_step[now] == s.step - 1)
+    assert np.all(nearest_d2[~was & ~now] >= radius ** 2)
+
+
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(scenes())
 def test_invariants_over_random_scenes(case):
@@ -51,10 +70,13 @@ def test_invariants_over_random_scenes(case):
     sim = Simulation(sc, 1, seeds)
     half, r = sc.arena.half, sc.robots.radius
     previous_by = sim.state.collected_by.copy()
+    previous_step = sim.state.collected_step.copy()
     previous_count = sim.state.collected_count
     for _ in range(60):
         sim.step()
         s = sim.state
+        check_collection(s, previous_by, previous_step, sc.disks.collect_radius)
+        previous_step = s.collected_step.copy()
         xy = s.poses[..., :2]
         assert np.all(np.abs(xy) <= half - r + 1e-12)
         if xy.shape[1] > 1:
@@ -68,6 +90,64 @@ def test_invariants_over_random_scenes(case):
         was = previous_by >= 0
         assert np.array_equal(s.collected_by[was], previous_by[was])
         previous_by, previous_count = s.collected_by.copy(), count
+
+
+def crowd(n: int, seed: int, extra_disks: int, density: float):
+    """``n`` robots covering ``density`` of a square arena's floor, more disks than 4,096
+    robot-disk pairs, a fifth of them right under a robot."""
+    side = np.sqrt(n * np.pi * 0.037 ** 2 / density)
+    rng = np.random.default_rng(seed)
+    half = side / 2 - 0.038
+    poses: list[list[float]] = []
+    while len(poses) < n:
+        p = rng.uniform(-half, half, 2)
+        if all(np.hypot(p[0] - q[0], p[1] - q[1]) > 0.076 for q in poses):
+            poses.append([*p, rng.uniform(-180, 180)])
+    d = 4096 // n + 1 + extra_disks
+    under = np.array([q[:2] for q in poses[: max(1, d // 5)]])
+    disks = np.vstack([under + rng.uniform(-0.02, 0.02, under.shape),
+                       rng.uniform(-side / 2 + 0.05, side / 2 - 0.05, (d - len(under), 2))])
+    return make_scenario([tuple(p) for p in poses], disks.tolist(), side=side, duration=6.0)
+
+
+@st.composite
+def crowds(draw):
+    """65-200 robots packed together (cell lists: more than 64 robots), see :func:`crowd`."""
+    sc = crowd(draw(st.integers(65, 200)), draw(st.integers(0, 2**31 - 1)),
+               draw(st.integers(0, 30)), draw(st.floats(0.25, 0.4)))
+    return sc, draw(st.lists(st.integers(0, 2**40), min_size=1, max_size=2))
+
+
+@settings(max_examples=4, deadline=None, derandomize=True,
+          phases=(Phase.explicit, Phase.reuse, Phase.generate),  # no shrinking: slow
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(crowds())
+def test_crowded_invariants_and_collected_step(case):
+    """The cell-list paths (contacts, proximity and collection beyond 64 robots or 4,096
+    robot-disk pairs) over 80 steps: no overlap, inside the walls (which robots come
+    within 5 mm of), collection exactly as the poses say, with its step. About 4 s an
+    example (4 examples: the slowest property test)."""
+    sc, seeds = case
+    sim = Simulation(sc, 1, seeds)
+    half, r = sc.arena.half, sc.robots.radius
+    n, d = sim.state.poses.shape[1], sim.state.disks_xy.shape[1]
+    assert n > 64 and n * d > 4096
+    previous_by = sim.state.collected_by.copy()
+    previous_step = sim.state.collected_step.copy()
+    at_wall = 0
+    for _ in range(80):
+        sim.step()
+        s = sim.state
+        xy = s.poses[..., :2]
+        assert np.all(np.abs(xy) <= half - r + 1e-12)
+        at_wall += int((np.abs(xy) >= half - r - 0.005).any(axis=-1).sum())
+        gap = np.hypot(*(xy[:, :, None] - xy[:, None]).transpose(3, 0, 1, 2))
+        gap[:, np.arange(n), np.arange(n)] = np.inf
+        assert gap.min() >= 2 * r - OVERLAP_TOLERANCE
+        check_collection(s, previous_by, previous_step, sc.disks.collect_radius)
+        previous_by, previous_step = s.collected_by.copy(), s.collected_step.copy()
+    assert at_wall > 0  # robots came close to a wall
+    assert (sim.state.collected_step[sim.state.collected_by >= 0] == 0).any()  # under a robot
 
 
 def test_same_seed_bit_identical_and_batch_independent():
