@@ -12,6 +12,8 @@ from swarmforage.recording import Recording, RecordRequest
 from swarmforage.rng import trial_seeds
 from swarmforage.scenario import scenario_from_dict
 
+from conftest import numba_expected
+
 #: Many disks close together, so that every trial collects some and seeds show.
 DENSE = {"name": "dense", "arena": {"side": 1.2},
          "disks": {"count": 60, "seed": 3, "radius": 0.03},
@@ -141,7 +143,7 @@ def test_default_workers_one_process_for_the_run_kernel_else_one_per_core():
     previous = accel.use_numba(False)
     try:
         assert experiment.default_workers(paper) == (os.cpu_count() or 1)
-        if previous:
+        if numba_expected():  # installed, or CI: then this part must run
             accel.use_numba(True)
             assert experiment.default_workers(paper) == 1
             assert experiment.default_workers(paper + other) == (os.cpu_count() or 1)

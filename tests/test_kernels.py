@@ -14,7 +14,9 @@ from swarmforage import accel
 from swarmforage.camera import CameraScene, CameraSpec, FastCamera
 from swarmforage.camera.scenes import random_scene
 
-pytest.importorskip("numba")
+from conftest import require_numba
+
+require_numba()
 
 BLOB_FIELDS = ("valid", "size", "orientation", "x", "y", "width", "height", "colour",
                "source", "count")

@@ -9,6 +9,8 @@ import pytest
 
 from swarmforage.portable_math import HUGE, TINY, arctan, atan
 
+from conftest import require_numba
+
 
 def arguments() -> np.ndarray:
     rng = np.random.default_rng(0)
@@ -41,7 +43,7 @@ def test_python_scalar_and_numpy_give_the_same_bits():
 
 
 def test_numba_compiles_the_scalar_to_the_same_bits():
-    numba = pytest.importorskip("numba")
+    numba = require_numba()
     compiled = numba.njit(atan)
 
     @numba.njit

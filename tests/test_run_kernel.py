@@ -18,7 +18,9 @@ from swarmforage.recording import RecordSpec
 from swarmforage.scenario import PhysicsSpec, ProximitySpec, scenario_from_dict
 from swarmforage.timing import StageTimer
 
-pytest.importorskip("numba")
+from conftest import require_numba, skip_or_fail
+
+require_numba()
 from swarmforage import run_kernel  # after the skip: it needs numba
 
 
@@ -78,7 +80,7 @@ def test_one_large_trial_with_its_robots_on_threads(monkeypatch):
     """The loop that spreads each step's robots over threads (lowered threshold)."""
     import numba
     if numba.get_num_threads() < 2:
-        pytest.skip("needs two numba threads")
+        skip_or_fail("needs two numba threads (NUMBA_NUM_THREADS >= 2)")
     from swarmforage.camera import fast_kernel
     monkeypatch.setattr(fast_kernel, "PARALLEL_VIEWS", 100)
     assert run_kernel._pick_loop(1, 150).func is run_kernel.run_robots_parallel
