@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import signal
@@ -192,7 +193,8 @@ def test_an_unknown_scenario_name_lists_the_built_ins(tmp_path):
 
 
 # -- kill mid-way, then resume -------------------------------------------------------------
-#: Many one-trial rounds, so that the run is surely still going when the first batch lands.
+#: Many one-trial rounds, so that the run is still going when the kill comes; a machine
+#: fast enough to finish first gets a rerun with more rounds (never a silent pass).
 MANY_ROUNDS = """\
 name = "many-rounds"
 [arena]
@@ -202,45 +204,83 @@ count = 40
 radius = 0.03
 [robots]
 count = 2
-random_rounds = 40
+random_rounds = {rounds}
 [run]
 duration = 0.5
 trials = 1
 """
+#: The kill comes when this many batches have finished (their trials files exist).
+KILL_AFTER = 3
+#: Seconds the test waits for those batches, and for a killed run to exit.
+DEADLINE = 300.0
 
 
-def test_a_killed_run_resumes_to_the_uninterrupted_result(tmp_path):
-    scenario = tmp_path / "many.toml"
-    scenario.write_text(MANY_ROUNDS)
-    out = tmp_path / "killed"
+def _batch_files(out: Path) -> dict[Path, tuple[int, str]]:
+    """Every finished batch's files (trials and counts): mtime [ns] and sha256."""
+    keys = [p.name.removesuffix(".trials.parquet")
+            for p in (out / "batches").glob("*.trials.parquet")]
+    files = [out / "batches" / f"{key}.{table}.parquet" for key in keys
+             for table in ("trials", "counts")]
+    return {p: (p.stat().st_mtime_ns, hashlib.sha256(p.read_bytes()).hexdigest())
+            for p in files}
+
+
+def _run_and_kill(scenario: Path, out: Path) -> str:
+    """Run ``scenario`` in a subprocess and SIGKILL its process group (it and its pool) once
+    ``KILL_AFTER`` batches have finished. Returns "killed", or "finished" when the run
+    ended first; fails the test when the deadline passes."""
     command = [sys.executable, "-m", "swarmforage.cli", "run", str(scenario), "--out",
                str(out), "--workers", "2", "--no-figures"]
     proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             start_new_session=True, env=os.environ.copy())
+    deadline = time.monotonic() + DEADLINE
     try:
-        while not list((out / "batches").glob("*.trials.parquet")) and proc.poll() is None:
+        while (proc.poll() is None and time.monotonic() < deadline
+               and len(list((out / "batches").glob("*.trials.parquet"))) < KILL_AFTER):
             time.sleep(0.005)
+        late = proc.poll() is None and time.monotonic() >= deadline
         if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)  # the run's own process group: it and its pool
+            os.killpg(proc.pid, signal.SIGKILL)
     finally:
-        proc.wait()
+        proc.wait(timeout=DEADLINE)
         stderr = proc.stderr.read().decode()
         proc.stderr.close()
-    assert proc.returncode == -signal.SIGKILL, f"not killed mid-way: {stderr}"
+    assert not late, f"no {KILL_AFTER} batches within {DEADLINE:.0f} s: {stderr}"
+    if proc.returncode == 0:
+        return "finished"
+    assert proc.returncode == -signal.SIGKILL, f"the run failed by itself: {stderr}"
+    return "killed"
+
+
+def test_a_killed_run_resumes_to_the_uninterrupted_result(tmp_path):
+    """Killed after its 3rd batch; the resume leaves the finished batch files untouched
+    (same mtime and bytes) and runs only the others, to the uninterrupted result."""
+    for rounds in (40, 160, 640):
+        scenario = tmp_path / f"many-{rounds}.toml"
+        scenario.write_text(MANY_ROUNDS.format(rounds=rounds))
+        out = tmp_path / f"killed-{rounds}"
+        if _run_and_kill(scenario, out) == "killed":
+            break
+    else:
+        pytest.fail("every run finished before the kill, even with 640 rounds")
     manifest = json.loads((out / "manifest.json").read_text())
-    saved = list((out / "batches").glob("*.trials.parquet"))
-    assert manifest["status"] == "running" and 1 <= len(saved) < 40, len(saved)
+    finished = _batch_files(out)
+    done = len(list((out / "batches").glob("*.trials.parquet")))
+    assert manifest["status"] == "running" and KILL_AFTER <= done < rounds, done
     assert not (out / "trials.parquet").exists()  # nothing that looks complete
 
     refused = invoke("run", scenario, "--out", out)
     assert refused.exit_code == 2 and "unfinished" in refused.stderr
     resumed = invoke("run", scenario, "--out", out, "--resume", "--no-figures")
     assert resumed.exit_code == 0, resumed.output
+    after = _batch_files(out)
+    assert {p: after[p] for p in finished} == finished  # not re-simulated, not rewritten
+    assert len(list((out / "batches").glob("*.trials.parquet"))) == rounds
     whole = run_experiment(load_scenario(scenario), tmp_path / "whole", workers=1,
                            figures=False)
     _same_tables(out, whole.path)
     trials = pd.read_parquet(out / "trials.parquet")
-    assert sorted(trials["round"]) == list(range(1, 41))  # none lost, none twice
+    assert sorted(trials["round"]) == list(range(1, rounds + 1))  # none lost, none twice
     assert not list(out.rglob(".*"))  # no temporary file left
 
 
