@@ -1,5 +1,6 @@
 """A sweep on a running Dask cluster (scheduler and two workers on loopback, started as
-processes), one worker killed mid-sweep: every trial is still there, exactly once."""
+processes), one worker killed while it runs a task: the other worker reruns that task,
+and every trial is still there, exactly once, with the values of an uninterrupted sweep."""
 
 from __future__ import annotations
 
@@ -12,17 +13,20 @@ from collections.abc import Iterator
 
 import pytest
 
-from swarmforage.sweep import load_sweep, read_trials
+import pandas as pd
+
+from swarmforage.sweep import load_sweep, read_trials, run_sweep
 from swarmforage.sweep.tasks import plan_tasks
 
 from test_sweep_spec import write_sweep
 
-#: Nine tasks of a few tenths of a second: the sweep is still going when a worker dies.
+#: Nine tasks of a second or more: the sweep is still going when a worker dies, and the
+#: task it runs is still running when the kill lands (a few milliseconds after we ask).
 SWEEP = """\
 base = "base.toml"
 trials = 3
 [set]
-run.duration = 3.0
+run.duration = 5.0
 robots.random_rounds = 3
 [axes]
 robots.count = [4, 6, 8]
@@ -66,6 +70,17 @@ def cluster(tmp_path) -> Iterator[tuple[str, dict[str, subprocess.Popen]]]:
 
 def test_a_worker_killed_mid_sweep_costs_no_trial(cluster, tmp_path):
     from distributed import Client
+
+    # nested, so that Dask ships them by value (workers cannot import this test module)
+    def executing(dask_worker) -> list[str]:
+        """Keys of the tasks this worker is running (not merely assigned)."""
+        return [ts.key for ts in dask_worker.state.executing]
+
+    def finished(dask_worker) -> list[str]:
+        """Keys of the tasks this worker ran to completion (its transition log)."""
+        return [entry[0] for entry in dask_worker.state.log
+                if len(entry) > 2 and entry[1:3] == ("executing", "memory")]
+
     address, workers = cluster
     path = write_sweep(tmp_path, SWEEP)
     out = tmp_path / "out"
@@ -76,25 +91,30 @@ def test_a_worker_killed_mid_sweep_costs_no_trial(cluster, tmp_path):
                                   "--scheduler", address, "--out", str(out), "--no-figures"],
                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         try:
-            busy: list[str] = []
+            running: dict[str, list[str]] = {}
 
-            def a_worker_is_busy() -> bool:
-                busy[:] = [names[a] for a, keys in client.processing().items() if keys]
-                return bool(busy) or sweep.poll() is not None
-            _wait_for(a_worker_is_busy, "a worker to start a task")
+            def a_worker_runs_a_task() -> bool:
+                running.clear()
+                running.update({a: k for a, k in client.run(executing).items() if k})
+                return bool(running) or sweep.poll() is not None
+            _wait_for(a_worker_runs_a_task, "a worker to run a task")
             assert sweep.poll() is None, "the sweep ended before a worker was killed"
-            saved_at_kill = len(list(out.glob("trials/*/*.parquet")))
-            workers[busy[0]].send_signal(signal.SIGKILL)
+            victim, lost = next(iter(running.items()))
+            workers[names[victim]].send_signal(signal.SIGKILL)
+            workers[names[victim]].wait(timeout=START_TIMEOUT)
             stdout, stderr = sweep.communicate(timeout=300)
         finally:
             sweep.kill()
         assert sweep.returncode == 0, stderr
-        assert len(client.scheduler_info()["workers"]) == 1  # the killed one stayed dead
-    tasks = plan_tasks(load_sweep(path))
-    assert saved_at_kill < len(tasks)
+        assert list(client.scheduler_info()["workers"]) == [a for a in names if a != victim]
+        survivor_ran = set(next(iter(client.run(finished).values())))
+    assert lost and set(lost) <= survivor_ran, (lost, sorted(survivor_ran))
     assert "Dask dashboard: " in stderr and "3/3 cells" in stderr
+    tasks = plan_tasks(load_sweep(path))
     trials = read_trials(out)
     assert not trials.duplicated(["cell", "round", "trial"]).any()
-    expected = sorted(int(s) for t in tasks for s in t.batch.seeds)
-    assert sorted(trials["seed"]) == expected and len(expected) == 3 * 3 * 3
+    assert len(trials) == 3 * 3 * 3 == sum(len(t.batch.seeds) for t in tasks)
+    whole = run_sweep(path, tmp_path / "whole", workers=1, figures=False)
+    pd.testing.assert_frame_equal(trials, read_trials(whole.path), check_exact=True)
     assert json.loads((out / "manifest.json").read_text())["status"] == "complete"
+    assert not list(out.rglob(".*"))  # no temporary file left
