@@ -3,6 +3,7 @@ or 2 workers, the dataset and report, failures, and a killed sweep that resumes.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import signal
@@ -147,34 +148,74 @@ robots.count = [1, 2]
 """
 
 
-def test_a_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
-    path = write_sweep(tmp_path, MANY)
-    out = tmp_path / "killed"
+#: The kill comes when this many tasks are saved; seconds the test waits for them.
+KILL_AFTER = 3
+DEADLINE = 300.0
+
+
+def _saved_files(out: Path) -> dict[Path, tuple[int, str]]:
+    """Every saved task file: mtime [ns] and sha256."""
+    return {p: (p.stat().st_mtime_ns, hashlib.sha256(p.read_bytes()).hexdigest())
+            for p in out.glob(f"{TRIALS}/*/*.parquet")}
+
+
+def _sweep_and_kill(path: Path, out: Path) -> str:
+    """Run the sweep in a subprocess, SIGKILL it once ``KILL_AFTER`` tasks are saved, then
+    its local cluster's processes. "killed", or "finished" when it ended first; fails
+    the test when the deadline passes."""
     command = [sys.executable, "-m", "swarmforage.cli", "sweep", str(path), "--out", str(out),
                "--workers", "2", "--no-figures"]
     proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             start_new_session=True)
+    deadline = time.monotonic() + DEADLINE
     try:
-        while not list(out.glob(f"{TRIALS}/*/*.parquet")) and proc.poll() is None:
+        while (proc.poll() is None and time.monotonic() < deadline
+               and len(list(out.glob(f"{TRIALS}/*/*.parquet"))) < KILL_AFTER):
             time.sleep(0.005)
+        late = proc.poll() is None and time.monotonic() >= deadline
         if proc.poll() is None:
             proc.send_signal(signal.SIGKILL)  # the command itself, mid-sweep
     finally:
-        proc.wait()
-        os.killpg(proc.pid, signal.SIGKILL)  # its local cluster's worker processes
+        proc.wait(timeout=DEADLINE)
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)  # its local cluster's worker processes
+        except ProcessLookupError:
+            pass  # none left
         stderr = proc.stderr.read().decode()
         proc.stderr.close()
-    assert proc.returncode == -signal.SIGKILL, f"not killed mid-way: {stderr}"
-    saved = len(list(out.glob(f"{TRIALS}/*/*.parquet")))
-    assert 1 <= saved < 50, saved
+    assert not late, f"no {KILL_AFTER} tasks saved within {DEADLINE:.0f} s: {stderr}"
+    if proc.returncode == 0:
+        return "finished"
+    assert proc.returncode == -signal.SIGKILL, f"the sweep failed by itself: {stderr}"
+    return "killed"
+
+
+def test_a_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
+    """Killed after its 3rd saved task; the resume leaves the saved task files untouched
+    (same mtime and bytes) and runs only the others. A machine fast enough to finish first
+    gets a rerun with more rounds (never a silent pass)."""
+    for rounds in (25, 100, 400):
+        (tmp_path / f"r{rounds}").mkdir()
+        path = write_sweep(tmp_path / f"r{rounds}", MANY.replace("random_rounds = 25",
+                                                                 f"random_rounds = {rounds}"))
+        out = tmp_path / f"killed-{rounds}"
+        if _sweep_and_kill(path, out) == "killed":
+            break
+    else:
+        pytest.fail("every sweep finished before the kill, even with 400 rounds")
+    saved = _saved_files(out)
+    assert KILL_AFTER <= len(saved) < 2 * rounds, len(saved)
     assert json.loads((out / "manifest.json").read_text())["status"] == "running"
 
     resumed = invoke("sweep", path, "--out", out, "--no-figures")
     assert resumed.exit_code == 0, resumed.output
     assert "tasks are saved already: running the others" in resumed.stderr
+    after = _saved_files(out)
+    assert {p: after[p] for p in saved} == saved  # not re-simulated, not rewritten
+    assert len(after) == 2 * rounds
     whole = run_sweep(path, tmp_path / "whole", workers=1, figures=False)
     pd.testing.assert_frame_equal(read_trials(out), read_trials(whole.path), check_exact=True)
-    assert len(read_trials(out)) == 50  # none lost, none twice
+    assert len(read_trials(out)) == 2 * rounds  # none lost, none twice
     assert not list(out.rglob(".*"))  # no temporary file left
 
 
