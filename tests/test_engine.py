@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
-from swarmforage import Simulation, load_scenario
+from swarmforage import Simulation, accel, load_scenario
 from swarmforage.checks import check_determinism
 from swarmforage.controllers.marconi import FORAGING, REBOUND
 from swarmforage.physics import OVERLAP_TOLERANCE
@@ -93,12 +93,15 @@ def test_invariants_over_random_scenes(case):
 
 
 def crowd(n: int, seed: int, extra_disks: int, density: float):
-    """``n`` robots covering ``density`` of a square arena's floor, more disks than 4,096
-    robot-disk pairs, a fifth of them right under a robot."""
+    """``n`` robots covering ``density`` of a square arena's floor, four of them touching a
+    wall and facing it, more disks than 4,096 robot-disk pairs, a fifth of them right under
+    a robot."""
     side = np.sqrt(n * np.pi * 0.037 ** 2 / density)
     rng = np.random.default_rng(seed)
     half = side / 2 - 0.038
-    poses: list[list[float]] = []
+    touch = side / 2 - 0.037
+    poses: list[list[float]] = [[touch, 0.0, 0.0], [-touch, 0.0, 180.0], [0.0, touch, 90.0],
+                                [0.0, -touch, -90.0]]
     while len(poses) < n:
         p = rng.uniform(-half, half, 2)
         if all(np.hypot(p[0] - q[0], p[1] - q[1]) > 0.076 for q in poses):
@@ -113,20 +116,26 @@ def crowd(n: int, seed: int, extra_disks: int, density: float):
 @st.composite
 def crowds(draw):
     """65-200 robots packed together (cell lists: more than 64 robots), see :func:`crowd`."""
-    sc = crowd(draw(st.integers(65, 200)), draw(st.integers(0, 2**31 - 1)),
+    sc = crowd(draw(st.integers(65, CROWD_MAX)), draw(st.integers(0, 2**31 - 1)),
                draw(st.integers(0, 30)), draw(st.floats(0.25, 0.4)))
-    return sc, draw(st.lists(st.integers(0, 2**40), min_size=1, max_size=2))
+    return sc, draw(st.lists(st.integers(0, 2**40), min_size=1, max_size=2 if FULL else 1))
 
 
-@settings(max_examples=4, deadline=None, derandomize=True,
+#: The numpy-only pass (``SWARMFORAGE_NO_NUMBA=1``) steps a crowd of 200 in seconds, not
+#: milliseconds: there the crowded test runs small crowds for a few steps.
+FULL = accel.numba_enabled()
+CROWD_MAX, CROWD_STEPS = (200, 80) if FULL else (70, 8)
+
+
+@settings(max_examples=4 if FULL else 2, deadline=None, derandomize=True,
           phases=(Phase.explicit, Phase.reuse, Phase.generate),  # no shrinking: slow
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 @given(crowds())
 def test_crowded_invariants_and_collected_step(case):
     """The cell-list paths (contacts, proximity and collection beyond 64 robots or 4,096
-    robot-disk pairs) over 80 steps: no overlap, inside the walls (which robots come
-    within 5 mm of), collection exactly as the poses say, with its step. About 4 s an
-    example (4 examples: the slowest property test)."""
+    robot-disk pairs) over 80 steps: no overlap, inside the walls (robots touch them),
+    collection exactly as the poses say, with its step. About 4 s an example with numba
+    (4 examples: the slowest property test)."""
     sc, seeds = case
     sim = Simulation(sc, 1, seeds)
     half, r = sc.arena.half, sc.robots.radius
@@ -135,7 +144,7 @@ def test_crowded_invariants_and_collected_step(case):
     previous_by = sim.state.collected_by.copy()
     previous_step = sim.state.collected_step.copy()
     at_wall = 0
-    for _ in range(80):
+    for _ in range(CROWD_STEPS):
         sim.step()
         s = sim.state
         xy = s.poses[..., :2]
@@ -146,7 +155,7 @@ def test_crowded_invariants_and_collected_step(case):
         assert gap.min() >= 2 * r - OVERLAP_TOLERANCE
         check_collection(s, previous_by, previous_step, sc.disks.collect_radius)
         previous_by, previous_step = s.collected_by.copy(), s.collected_step.copy()
-    assert at_wall > 0  # robots came close to a wall
+    assert at_wall > 0  # robots within 5 mm of a wall
     assert (sim.state.collected_step[sim.state.collected_by >= 0] == 0).any()  # under a robot
 
 

@@ -16,8 +16,8 @@ from pin_study import load_pin, study_hashes, table_hashes
 def test_study_results_are_bit_identical_to_the_pin(name):
     got, want = study_hashes(name), load_pin()[name]
     for table in ("trials", "counts"):
-        diff = {c: (got[table].get(c), want[table].get(c))
-                for c in set(got[table]) | set(want[table]) if got[table].get(c) != want[table].get(c)}
+        columns = set(got[table]) | set(want[table])
+        diff = {c for c in columns if got[table].get(c) != want[table].get(c)}
         assert not diff, (f"{name} {table}: columns changed {sorted(diff)}; if deliberate, "
                           "re-pin: python -m tests.pin_study --write " + name)
 
