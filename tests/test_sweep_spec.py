@@ -151,6 +151,12 @@ INVALID = {
     "unknown top-level key": ("trails = 3\n[axes]\nrobots.count = [1]\n",
                               "trails: unknown key"),
     "no axes": ("[axes]\n", "axes: needs at least one key to vary"),
+    "a key in set and axes": ("[set]\nrobots.count = 3\n[axes]\nrobots.count = [1, 2]\n",
+                              "axes.robots.count: is also given in [set] (as set.robots.count)"),
+    "a table in set, its key in axes": (
+        "[set]\ncontroller.options = { random_turn = 'code' }\n"
+        "[axes]\ncontroller.options.random_turn = ['paper']\n",
+        "axes.controller.options.random_turn: is also given in [set]"),
     "bad mode": ('mode = "cross"\n[axes]\nrobots.count = [1]\n',
                  "mode: 'cross' is not a known value (allowed: one of grid, zip)"),
 }

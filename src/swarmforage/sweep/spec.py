@@ -29,6 +29,8 @@ of axis values, before anything runs. Rules that keep every cell a plain scenari
   the cell's trials bit for bit.
 - ``name``, ``description``, ``run.trials`` and ``run.seed`` belong to the sweep (its name
   and top-level ``trials`` and ``seed``), so ``set`` and ``axes`` cannot give them.
+- A key is given in ``set`` or in ``axes``, not both (nor a table in one and a key inside
+  it in the other): which would win is not for the file to leave unsaid.
 - Controller file options (a Lua script) in ``set`` or ``axes`` are relative to the sweep
   file, as those of a scenario file are relative to it; the cell id keeps them as written.
 """
@@ -207,6 +209,7 @@ def sweep_from_dict(data: Mapping[str, Any], folder: Path, source: str = "<pytho
         spec = from_mapping(SweepSpec, data)
         axes = _axes(spec)
         fixed = _keys(spec.set, "set")
+        _check_disjoint(fixed, axes)
     except ConfigError as err:
         raise err.with_source(source) from None
     base = _load_base(spec.base, folder, source)
@@ -232,6 +235,16 @@ def _keys(table: Mapping[str, Any], part: str) -> dict[str, Any]:
             raise ConfigError(f"{part}.{key}", "is set by the sweep itself",
                               allowed=f"give it as {RESERVED[key]}")
     return keys
+
+
+def _check_disjoint(fixed: Mapping[str, Any], axes: Mapping[str, Any]) -> None:
+    """A key (or a table holding it) in both ``set`` and ``axes``: which one a cell gets
+    would be a silent choice, so it is an error."""
+    for key in axes:
+        for other in fixed:
+            if key == other or key.startswith(f"{other}.") or other.startswith(f"{key}."):
+                raise ConfigError(f"axes.{key}", f"is also given in [set] (as set.{other})",
+                                  allowed="each scenario key in one of [set] and [axes]")
 
 
 def _axes(spec: SweepSpec) -> dict[str, list]:
