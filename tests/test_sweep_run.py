@@ -194,8 +194,8 @@ def test_running_a_finished_sweep_again_only_reports_it(grid):
 
 
 def test_an_unreachable_scheduler_exits_2_and_writes_nothing(tmp_path, monkeypatch):
-    from swarmforage.sweep import runner
-    monkeypatch.setattr(runner, "CONNECT_TIMEOUT", 1)
+    from swarmforage.sweep import cluster
+    monkeypatch.setattr(cluster, "CONNECT_TIMEOUT", 1)
     path = write_sweep(tmp_path, GRID)
     result = invoke("sweep", path, "--scheduler", "tcp://127.0.0.1:9", "--out",
                     tmp_path / "out")

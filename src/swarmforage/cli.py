@@ -218,11 +218,22 @@ def report(results_dir: Path, as_json: bool) -> None:
 @main.command("sweep", short_help="Run a parameter sweep on a Dask cluster.")
 @click.argument("sweep_file", metavar="SWEEP")
 @click.option("--out", type=click.Path(path_type=Path), help="Results folder (default: "
-              "results/<sweep name>). Running again into it skips the tasks it holds.")
-@click.option("--scheduler", metavar="ADDRESS", help="A running Dask scheduler, e.g. "
-              "tcp://10.0.0.5:8786 (default: a local cluster started for the sweep).")
+              "results/<sweep name>). Running again into it skips the saved tasks that "
+              "verify.")
+@click.option("--scheduler", metavar="ADDRESS", help="A running Dask scheduler, which must "
+              "be trusted (results come back pickled), e.g. tcp://10.0.0.5:8786 or tls://... "
+              "(default: a private local cluster: loopback, TLS, started for the sweep).")
 @click.option("--workers", type=int, default=2, show_default=True, help="Worker processes "
-              "of the local cluster, one thread each (not used with --scheduler).")
+              "of the local cluster, one thread each (not used with --scheduler); at most 4 "
+              "per core and as many as the free memory holds.")
+@click.option("--dashboard", is_flag=True, help="Serve the local cluster's Dask dashboard "
+              "on 127.0.0.1 (unauthenticated: any local user can read it).")
+@click.option("--tls-ca-file", type=click.Path(exists=True, dir_okay=False), help="With a "
+              "tls:// --scheduler: the CA certificate the cluster's certificates are signed by.")
+@click.option("--tls-cert", type=click.Path(exists=True, dir_okay=False), help="With a "
+              "tls:// --scheduler: this client's certificate (signed by that CA).")
+@click.option("--tls-key", type=click.Path(exists=True, dir_okay=False), help="With a "
+              "tls:// --scheduler: the certificate's private key (if not in --tls-cert).")
 @click.option("--trials", type=int, help="Trials per round of every cell (default: the "
               "sweep file's trials).")
 @click.option("--seed", type=int, help="Master seed every trial seed derives from "
@@ -234,8 +245,9 @@ def report(results_dir: Path, as_json: bool) -> None:
 @_JSON
 @_user_errors
 def sweep_command(sweep_file: str, out: Path | None, scheduler: str | None, workers: int,
-                  trials: int | None, seed: int | None, overwrite: bool, no_figures: bool,
-                  as_json: bool) -> None:
+                  dashboard: bool, tls_ca_file: str | None, tls_cert: str | None,
+                  tls_key: str | None, trials: int | None, seed: int | None, overwrite: bool,
+                  no_figures: bool, as_json: bool) -> None:
     """Run SWEEP, a sweep TOML file or a built-in sweep (swarm-size), on a Dask cluster.
 
     Every cell's scenario is validated before anything runs. Tasks (a batch of trials of
@@ -244,10 +256,12 @@ def sweep_command(sweep_file: str, out: Path | None, scheduler: str | None, work
     command again. Then summary.md and the figure are written (docs/sweeps.md).
     """
     from .sweep import load_sweep, load_sweep_results, run_sweep
+    from .sweep.cluster import tls_security
     try:
         done = run_sweep(load_sweep(sweep_file, trials=trials, seed=seed), out,
                          scheduler=scheduler, workers=workers, overwrite=overwrite,
-                         figures=not no_figures, progress=True)
+                         figures=not no_figures, progress=True, dashboard=dashboard,
+                         security=tls_security(tls_ca_file, tls_cert, tls_key))
     except KeyboardInterrupt:
         _fail("interrupted; finished tasks are saved: run the same command again to "
               "finish", 130)

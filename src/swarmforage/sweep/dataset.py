@@ -7,29 +7,74 @@ Layout::
                                           "running" until every task is saved and reported
     trials/cell=0003/r1-t0-9-<seeds>.parquet
                                           one file per finished task: its trials' rows
+    tasks/cell=0003/r1-t0-9-<seeds>.json  its record, written after it: the task (cell,
+                                          round, trials, seeds) and the file's SHA-256
     summary.json, summary.md, figures/    the sweep's report
 
 ``trials/`` is a Hive-partitioned dataset: ``pandas.read_parquet(folder / "trials")`` reads
 it whole, with ``cell`` from the partition. Every file is written atomically
-(:func:`~swarmforage.storage.write_parquet`), so a task counts as finished exactly when its
-file exists, and a rerun of the sweep simulates only the tasks without one.
+(:func:`~swarmforage.storage.write_parquet`). A task counts as finished only when its record
+says it is this task of this sweep and its file still has the recorded checksum
+(:func:`verified`): a truncated, emptied or copied-in file is simulated again, not trusted.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
+import re
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
 import pandas as pd
+import pyarrow as pa
 
 from ..experiment import manifest
 from ..scenario import Scenario
-from ..storage import MANIFEST, ResultsDir, ResultsDirError, plan_scenarios, write_parquet
+from ..storage import (MANIFEST, ResultsDir, ResultsDirError, first_difference,
+                       plan_scenarios, write_json, write_parquet)
 from .spec import Sweep
 from .tasks import Task
 
 TRIALS = "trials"
+TASKS = "tasks"
+#: The end of a temporary name of :func:`~swarmforage.storage.write_atomic`: ``.<name>.``
+#: then mkstemp's 8 characters, or a ``swarmforage-tmp-`` marked suffix.
+_TMP_SUFFIX = r"\.(?:[a-z0-9_]{8}|swarmforage-tmp-[A-Za-z0-9_]+)"
+_TASK = r"r\d+-t\d+-\d+-[0-9a-f]{12}"
+#: Per folder of a sweep (``*`` one path part), the names it writes there atomically.
+_WRITTEN = {".": r"manifest\.json|summary\.json|summary\.md",
+            "figures": r"[^/]+\.(?:png|svg)",
+            f"{TRIALS}/cell=*": rf"{_TASK}\.parquet", f"{TASKS}/cell=*": rf"{_TASK}\.json"}
+
+
+class SweepDir(ResultsDir):
+    """A sweep's results folder: a run's (:class:`~swarmforage.storage.ResultsDir`), but
+    the temporary files a killed sweep left are found by the exact names it writes, in the
+    folders it writes them, so that nothing else in ``--out`` (``.gitignore``, ``.git/``,
+    a user's notes) is ever touched."""
+
+    def remove_temporary_files(self) -> None:
+        for folder, names in _WRITTEN.items():
+            temporary = re.compile(rf"\.(?:{names}){_TMP_SUFFIX}")
+            for where in [self.path] if folder == "." else self.path.glob(folder):
+                if where.is_dir() and not where.is_symlink():
+                    for tmp in where.iterdir():
+                        if temporary.fullmatch(tmp.name) and tmp.is_file():
+                            tmp.unlink()
+
+
+def open_folder(out: Path, manifest: dict, *, overwrite: bool) -> SweepDir:
+    """The results folder for the sweep whose manifest is ``manifest``: new, resumed, or
+    (``overwrite``) started again. A complete folder of the same sweep is opened as it is,
+    without marking it running: a rerun that then fails leaves it complete."""
+    if not overwrite and (out / MANIFEST).is_file():
+        old = SweepDir.open(out)
+        if old.complete and first_difference(old.manifest.get("plan"), manifest["plan"]) is None:
+            old.remove_temporary_files()
+            return old
+    return SweepDir.create(out, manifest, resume=not overwrite, overwrite=overwrite)
 
 
 def sweep_manifest(sweep: Sweep, tasks: list[Task]) -> dict:
@@ -44,17 +89,49 @@ def task_path(folder: Path, task: Task) -> Path:
     return folder / TRIALS / f"cell={task.cell.index:04d}" / f"{task.name}.parquet"
 
 
-def has_task(folder: Path, task: Task) -> bool:
-    return task_path(folder, task).exists()
+def record_path(folder: Path, task: Task) -> Path:
+    return folder / TASKS / f"cell={task.cell.index:04d}" / f"{task.name}.json"
+
+
+def _record(task: Task) -> dict:
+    """What a task's record says it is: its cell, round, trials and seeds (the manifest's)."""
+    b = task.batch
+    return {"task": task.name, "cell": task.cell.index, "scenario": b.scenario.name,
+            "round": b.round_number, "trials": [b.trials.start, b.trials.stop - 1],
+            "seeds": [int(s) for s in b.seeds]}
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def verified(folder: Path, task: Task) -> bool:
+    """Whether ``task`` is saved: its record is this task's, and its file has the SHA-256
+    recorded when it was written (anything unreadable is simply not saved)."""
+    try:
+        record = json.loads(record_path(folder, task).read_text())
+        path = task_path(folder, task)
+        return (isinstance(record, dict) and record.get("sha256") == _sha256(path)
+                and {k: record.get(k) for k in _record(task)} == _record(task))
+    except (OSError, ValueError):
+        return False
 
 
 def write_task(folder: Path, task: Task, rows: pd.DataFrame) -> None:
-    write_parquet(task_path(folder, task), rows)
+    """Save a task's rows, then its record (which makes it count as saved)."""
+    path = write_parquet(task_path(folder, task), rows)
+    write_json(record_path(folder, task), {**_record(task), "rows": len(rows),
+                                           "sha256": _sha256(path)})
 
 
 def read_trials(folder: Path) -> pd.DataFrame:
     """Every saved trial row, ordered by cell, round and trial; ``cell`` as an integer."""
-    frame = pd.read_parquet(folder / TRIALS)
+    try:
+        frame = pd.read_parquet(folder / TRIALS)
+    except (OSError, pa.ArrowException) as err:
+        raise ResultsDirError(f"{folder / TRIALS} holds an unreadable task file ({err}): run "
+                              "the same `swarmforage sweep` command again to simulate it "
+                              "again") from None
     frame["cell"] = frame["cell"].astype("int64")
     columns = ["cell", *(c for c in frame.columns if c != "cell")]
     return frame[columns].sort_values(["cell", "round", "trial"], ignore_index=True)
@@ -63,7 +140,7 @@ def read_trials(folder: Path) -> pd.DataFrame:
 def is_sweep_folder(path: Path) -> bool:
     """Whether ``path`` holds a sweep's results (rather than a run's)."""
     try:
-        return "sweep" in ResultsDir.open(path).manifest["plan"]
+        return "sweep" in SweepDir.open(path).manifest["plan"]
     except ResultsDirError:
         return False
 
@@ -89,7 +166,7 @@ class SweepResults:
 
 def load_sweep_results(path: str | Path) -> SweepResults:
     """The saved results of a completed sweep in ``path``."""
-    folder = ResultsDir.open(path)
+    folder = SweepDir.open(path)
     if "sweep" not in folder.manifest["plan"]:
         raise ResultsDirError(f"{folder.path} holds a run, not a sweep")
     if not folder.complete:

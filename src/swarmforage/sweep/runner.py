@@ -11,10 +11,9 @@ the command can lose is the tasks in flight; rerunning it simulates only those.
 
 from __future__ import annotations
 
-import logging
 import traceback
 from collections.abc import Iterator
-from contextlib import contextmanager, nullcontext
+from contextlib import nullcontext
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
 from pathlib import Path
@@ -26,16 +25,16 @@ from rich.progress import (BarColumn, Progress, ProgressColumn, TextColumn, Time
 from rich.text import Text
 
 from ..errors import ConfigError
-from ..storage import ResultsDir, slug
-from .dataset import SweepResults, has_task, read_trials, sweep_manifest, write_task
+from ..storage import slug
+from .cluster import dask_client
+from .dataset import (SweepResults, open_folder, read_trials, sweep_manifest, task_path,
+                      verified, write_task)
 from .spec import Sweep, load_sweep
 from .tasks import Task, plan_tasks, run_task, task_rows
 
 if TYPE_CHECKING:
     from distributed import Client, Future
-
-#: Seconds to wait for a running scheduler to answer before giving up.
-CONNECT_TIMEOUT = 20
+    from distributed.security import Security
 
 
 @dataclass
@@ -63,14 +62,19 @@ class SweepRun:
 
 def run_sweep(sweep: Sweep | str | Path, out: str | Path | None = None, *,
               scheduler: str | None = None, workers: int = 2, overwrite: bool = False,
-              figures: bool = True, progress: bool = False) -> SweepRun:
+              figures: bool = True, progress: bool = False, dashboard: bool = False,
+              security: Security | None = None) -> SweepRun:
     """Run every task of ``sweep`` (a :class:`Sweep`, a sweep file or a built-in name) into
     the results folder ``out`` (default ``results/<sweep name>``), then write its report.
 
-    ``scheduler``: the address of a running Dask scheduler (``tcp://host:8786``); without
-    it a ``LocalCluster`` of ``workers`` processes (one thread each) is started and stopped.
-    Rerunning into the same folder skips the finished tasks (the sweep must be the same;
-    ``overwrite`` deletes an earlier one). A task that raises is reported with its cell's
+    ``scheduler``: the address of a running Dask scheduler (``tcp://host:8786``, or
+    ``tls://`` with ``security``, e.g. :func:`.cluster.tls_security`); without it a private
+    ``LocalCluster`` of ``workers`` processes (one thread each, loopback and TLS only, an
+    HTTP dashboard on 127.0.0.1 only if ``dashboard``) is started and stopped; called from a
+    script, that needs the ``if __name__ == "__main__":`` guard (:mod:`.cluster`).
+    Rerunning into the same folder skips the finished tasks whose files verify (the sweep
+    must be the same; ``overwrite`` deletes an earlier one); a rerun of a complete sweep
+    that fails leaves it marked complete. A task that raises is reported with its cell's
     parameters and its traceback, and the others go on; the result lists the failures.
     ``progress`` shows on stderr a progress bar, the Dask dashboard's address and each
     failure as it happens.
@@ -84,13 +88,17 @@ def run_sweep(sweep: Sweep | str | Path, out: str | Path | None = None, *,
     console = Console(stderr=True, quiet=not progress, soft_wrap=True)  # greppable lines
     # Connect before writing anything (a wrong address writes nothing), but only if there
     # is something to run: a finished sweep is only reported again.
-    todo = tasks if overwrite else [t for t in tasks if not has_task(out, t)]
-    with dask_client(scheduler, workers) if todo else nullcontext() as client:
-        folder = ResultsDir.create(out, sweep_manifest(sweep, tasks), resume=not overwrite,
-                                   overwrite=overwrite)
+    todo = tasks if overwrite else [t for t in tasks if not verified(out, t)]
+    with (dask_client(scheduler, workers, dashboard=dashboard, security=security) if todo
+          else nullcontext()) as client:
+        folder = open_folder(out, sweep_manifest(sweep, tasks), overwrite=overwrite)
         outcome = SweepRun(folder.path, len(tasks), len(tasks) - len(todo))
         if todo:
-            console.print(dashboard_text(client))
+            console.print(dashboard_text(client, scheduler, dashboard))
+            unverified = 0 if overwrite else sum(task_path(out, t).exists() for t in todo)
+            if unverified:
+                console.print(f"{unverified} saved task files do not match their record "
+                              "(truncated, changed or from elsewhere): running them again")
             if outcome.skipped:
                 console.print(f"{outcome.skipped} of {len(tasks)} tasks are saved already: "
                               "running the others")
@@ -108,32 +116,13 @@ def _now() -> str:
     return datetime.now(timezone.utc).isoformat(timespec="seconds")
 
 
-@contextmanager
-def dask_client(scheduler: str | None, workers: int) -> Iterator[Client]:
-    """A client of the scheduler at address ``scheduler``, or of a ``LocalCluster`` of
-    ``workers`` processes with one thread each (the core is vectorised numpy: threads would
-    contend for the GIL) that is shut down on exit."""
-    from distributed import Client, LocalCluster  # Dask loads only to run a sweep
-    if scheduler is None:
-        # Its workers' own logs stay quiet: the sweep reports failures itself, with the cell.
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                          silence_logs=logging.CRITICAL) as cluster, Client(cluster) as client:
-            yield client
-        return
-    try:
-        client = Client(scheduler, timeout=CONNECT_TIMEOUT)
-    except (OSError, ValueError) as err:
-        raise ConfigError("scheduler", f"no Dask scheduler answered at {scheduler} ({err})",
-                          allowed="the address a running `dask scheduler` prints, e.g. "
-                                  "tcp://10.0.0.5:8786", source="--scheduler") from None
-    with client:
-        yield client
-
-
-def dashboard_text(client: Client) -> str:
-    """Where the cluster's Dask dashboard is, or why there is none: without bokeh the
-    scheduler serves only a page asking for it, so bokeh is checked on the scheduler."""
+def dashboard_text(client: Client, scheduler: str | None, dashboard: bool) -> str:
+    """Where the cluster's Dask dashboard is, or why there is none: the local cluster
+    serves one only if asked, and without bokeh a scheduler serves only a page asking for
+    it, so bokeh is checked on the scheduler."""
     import importlib.util
+    if scheduler is None and not dashboard:
+        return "Dask dashboard: none (--dashboard serves one on 127.0.0.1)"
     if "dashboard" not in client.scheduler_info()["services"]:
         return "Dask dashboard: none (the scheduler runs without one)"
     if not client.run_on_scheduler(lambda: importlib.util.find_spec("bokeh") is not None):
