@@ -40,13 +40,14 @@ run.duration = 1.0
 [axes]
 robots.count = [1, 2]
 """
-#: Fifty tasks of 20 simulated seconds: the sweep is surely still running while probed.
+#: A hundred tasks of 20 simulated seconds: the sweep is surely still running while
+#: probed (it is killed then).
 LONG = """\
 base = "base.toml"
 trials = 1
 [set]
 run.duration = 20.0
-robots.random_rounds = 25
+robots.random_rounds = 50
 [axes]
 robots.count = [1, 2]
 """
