@@ -40,16 +40,16 @@ run.duration = 1.0
 [axes]
 robots.count = [1, 2]
 """
-#: A hundred tasks of 20 simulated seconds: the sweep is surely still running while
+#: Eighty tasks of a minute of 20 or 30 robots: the sweep is surely still running while
 #: probed (it is killed then).
 LONG = """\
 base = "base.toml"
 trials = 1
 [set]
-run.duration = 20.0
-robots.random_rounds = 50
+run.duration = 60.0
+robots.random_rounds = 40
 [axes]
-robots.count = [1, 2]
+robots.count = [20, 30]
 """
 DEADLINE = 120.0
 LOOPBACK = {"127.0.0.1", "::1"}
@@ -129,7 +129,7 @@ def test_a_failed_rerun_leaves_a_complete_sweep_complete(done, tmp_path, monkeyp
 
 
 def test_reading_an_unreadable_task_file_is_one_line_not_a_traceback(done, tmp_path):
-    path, out = _copy(done, tmp_path)
+    _, out = _copy(done, tmp_path)
     next((out / TRIALS).glob("*/*.parquet")).write_bytes(b"")
     result = CliRunner().invoke(main, ["report", str(out)])
     assert result.exit_code == 2, result.output
@@ -178,7 +178,7 @@ def test_the_guard_check_tells_a_guarded_call_from_an_unguarded_one(tmp_path):
     script = tmp_path / "guard.py"
     script.write_text(GUARD)
     proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
-                          timeout=DEADLINE)
+                          timeout=DEADLINE, check=False)
     assert proc.stdout == "guarded: fine\n"
     assert proc.returncode == 1
     assert f"{script}:9 starts a sweep on a local cluster outside" in proc.stderr
@@ -192,7 +192,7 @@ def test_a_sweep_from_a_script_without_the_main_guard_says_to_add_it(tmp_path):
         run_sweep({str(path)!r}, {str(tmp_path / "out")!r}, workers=1)
         """))
     proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
-                          timeout=DEADLINE)
+                          timeout=DEADLINE, check=False)
     assert proc.returncode == 1
     last = proc.stderr.strip().splitlines()[-1]
     assert last.startswith("swarmforage.sweep.cluster.UnguardedMain: ") and \
@@ -223,13 +223,31 @@ def _answers_http(port: int) -> bool:
             return False
 
 
-def _client_connects(address: str) -> bool:
-    from distributed import Client
+#: Tries to connect a Dask client to each address given, as a stranger would: plainly,
+#: or over TLS with a certificate of its own (one the cluster's CA did not sign); prints
+#: the addresses it connected to.
+STRANGER = """\
+import json, sys
+from distributed import Client
+from distributed.security import Security
+connected = []
+for address in sys.argv[1:]:
+    security = Security.temporary() if address.startswith("tls://") else None
     try:
-        with Client(address, timeout=5):
-            return True
+        with Client(address, timeout=5, security=security):
+            connected.append(address)
     except Exception:  # refused, TLS handshake, timeout: whichever way, not connected
-        return False
+        pass
+print(json.dumps(connected))
+"""
+
+
+def _strangers_connect(*addresses: str) -> list[str]:
+    """The ``addresses`` a stranger's client connects to, tried from a fresh process (a
+    client in this one would share Dask's event loop with the clusters tests ran here)."""
+    proc = subprocess.run([sys.executable, "-c", STRANGER, *addresses], capture_output=True,
+                          text=True, timeout=30 + 15 * len(addresses), check=True)
+    return json.loads(proc.stdout)
 
 
 def test_a_local_sweep_listens_on_loopback_only_serves_no_http_and_takes_no_stranger(
@@ -249,9 +267,8 @@ def test_a_local_sweep_listens_on_loopback_only_serves_no_http_and_takes_no_stra
         assert len(ports) >= 3, listening  # the scheduler and each worker (and nanny)
         assert {ip for ip, _ in listening} <= LOOPBACK, listening
         assert not [p for p in ports if _answers_http(p)]
-        strangers = [a for p in ports for a in (f"tcp://127.0.0.1:{p}", f"tls://127.0.0.1:{p}")
-                     if _client_connects(a)]
-        assert strangers == []
+        assert _strangers_connect(*(f"{protocol}://127.0.0.1:{p}" for p in ports
+                                    for protocol in ("tcp", "tls"))) == []
         assert sweep.poll() is None, "the sweep ended while it was probed"
     finally:
         sweep.send_signal(signal.SIGKILL)
@@ -300,13 +317,14 @@ def _start_cluster(tmp_path: Path, tls: list[str]) -> Iterator[str]:
 def _sweep(path: Path, out: Path, *args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "swarmforage.cli", "sweep", str(path),
                            "--out", str(out), "--no-figures", *args], capture_output=True,
-                          text=True, timeout=300)
+                          text=True, timeout=300, check=False)
 
 
 def test_a_sweep_runs_on_a_plain_running_scheduler(tmp_path):
     path = write_sweep(tmp_path, SMALL)
     with _start_cluster(tmp_path, []) as address:
         assert address.startswith("tcp://127.0.0.1:")
+        assert _strangers_connect(address) == [address]  # plain Dask: anyone may connect
         done = _sweep(path, tmp_path / "out", "--scheduler", address)
         assert done.returncode == 0, done.stderr
     assert len(read_trials(tmp_path / "out")) == 4
@@ -325,8 +343,7 @@ def test_a_sweep_runs_on_a_tls_scheduler_that_refuses_a_client_without_credentia
     path = write_sweep(tmp_path, SMALL)
     with _start_cluster(tmp_path, tls) as address:
         assert address.startswith("tls://127.0.0.1:")
-        assert not _client_connects(address)
-        assert not _client_connects(address.replace("tls://", "tcp://"))
+        assert _strangers_connect(address, address.replace("tls://", "tcp://")) == []
         done = _sweep(path, tmp_path / "out", "--scheduler", address, *tls[2:])
         assert done.returncode == 0, done.stderr
         refused = _sweep(path, tmp_path / "out2", "--scheduler", address)

@@ -2,7 +2,9 @@
 
 - :mod:`.spec`: the sweep file and its expansion into cells (validated scenarios);
 - :mod:`.tasks`: cells cut into batches of trials, what a worker runs;
-- :mod:`.runner`: the Dask client (a local cluster or a running one), progress, failures;
+- :mod:`.runner`: running the tasks, progress, failures;
+- :mod:`.cluster`: the Dask client: a private local cluster (loopback, TLS, no HTTP) or a
+  running scheduler (plain or TLS), and the checks before starting local workers;
 - :mod:`.dataset`: the results folder, one Parquet dataset partitioned by cell;
 - :mod:`.report`, :mod:`.figures`: the summary tables and the figure.
 

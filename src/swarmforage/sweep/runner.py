@@ -12,7 +12,6 @@ the command can lose is the tasks in flight; rerunning it simulates only those.
 from __future__ import annotations
 
 import traceback
-from collections.abc import Iterator
 from contextlib import nullcontext
 from dataclasses import dataclass, field
 from datetime import datetime, timezone
