@@ -217,11 +217,11 @@ DEADLINE = 300.0
 
 
 def _batch_files(out: Path) -> dict[Path, tuple[int, str]]:
-    """Every finished batch's files (trials and counts): mtime [ns] and sha256."""
-    keys = [p.name.removesuffix(".trials.parquet")
-            for p in (out / "batches").glob("*.trials.parquet")]
+    """Every finished batch's files (trials and counts, and the record written last that
+    marks the batch finished): mtime [ns] and sha256."""
+    keys = [p.name.removesuffix(".json") for p in (out / "batches").glob("*.json")]
     files = [out / "batches" / f"{key}.{table}.parquet" for key in keys
-             for table in ("trials", "counts")]
+             for table in ("trials", "counts")] + [out / "batches" / f"{k}.json" for k in keys]
     return {p: (p.stat().st_mtime_ns, hashlib.sha256(p.read_bytes()).hexdigest())
             for p in files}
 
@@ -237,7 +237,7 @@ def _run_and_kill(scenario: Path, out: Path) -> str:
     deadline = time.monotonic() + DEADLINE
     try:
         while (proc.poll() is None and time.monotonic() < deadline
-               and len(list((out / "batches").glob("*.trials.parquet"))) < KILL_AFTER):
+               and len(list((out / "batches").glob("*.json"))) < KILL_AFTER):
             time.sleep(0.005)
         late = proc.poll() is None and time.monotonic() >= deadline
         if proc.poll() is None:
@@ -266,7 +266,7 @@ def test_a_killed_run_resumes_to_the_uninterrupted_result(tmp_path):
         pytest.fail("every run finished before the kill, even with 640 rounds")
     manifest = json.loads((out / "manifest.json").read_text())
     finished = _batch_files(out)
-    done = len(list((out / "batches").glob("*.trials.parquet")))
+    done = len(list((out / "batches").glob("*.json")))
     assert manifest["status"] == "running" and KILL_AFTER <= done < rounds, done
     assert not (out / "trials.parquet").exists()  # nothing that looks complete
 

@@ -89,8 +89,9 @@ def test_a_rerun_removes_only_its_own_temporary_files(done, tmp_path):
             out / ".git" / "HEAD": "ref: refs/heads/main\n",
             out / TRIALS / ".keep": "", out / ".manifest.json.bak": "{}"}
     task = next((out / TRIALS).glob("cell=0000/*.parquet"))
-    leftovers = [out / ".manifest.json.k2x9_q0a", task.parent / f".{task.name}.abcd1234",
-                 out / TASKS / "cell=0001" / f".{task.stem}.json.swarmforage-tmp-x1"]
+    leftovers = [out / ".manifest.json.swarmforage-tmp-0123456789ab",
+                 task.parent / f".{task.name}.swarmforage-tmp-abcdef012345",
+                 out / TASKS / "cell=0001" / f".{task.stem}.json.swarmforage-tmp-00ff00ff00ff"]
     for file, text in mine.items():
         file.parent.mkdir(parents=True, exist_ok=True)
         file.write_text(text)

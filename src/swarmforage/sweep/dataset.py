@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import re
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -39,42 +38,20 @@ from .tasks import Task
 
 TRIALS = "trials"
 TASKS = "tasks"
-#: The end of a temporary name of :func:`~swarmforage.storage.write_atomic`: ``.<name>.``
-#: then mkstemp's 8 characters, or a ``swarmforage-tmp-`` marked suffix.
-_TMP_SUFFIX = r"\.(?:[a-z0-9_]{8}|swarmforage-tmp-[A-Za-z0-9_]+)"
-_TASK = r"r\d+-t\d+-\d+-[0-9a-f]{12}"
-#: Per folder of a sweep (``*`` one path part), the names it writes there atomically.
-_WRITTEN = {".": r"manifest\.json|summary\.json|summary\.md",
-            "figures": r"[^/]+\.(?:png|svg)",
-            f"{TRIALS}/cell=*": rf"{_TASK}\.parquet", f"{TASKS}/cell=*": rf"{_TASK}\.json"}
 
 
-class SweepDir(ResultsDir):
-    """A sweep's results folder: a run's (:class:`~swarmforage.storage.ResultsDir`), but
-    the temporary files a killed sweep left are found by the exact names it writes, in the
-    folders it writes them, so that nothing else in ``--out`` (``.gitignore``, ``.git/``,
-    a user's notes) is ever touched."""
-
-    def remove_temporary_files(self) -> None:
-        for folder, names in _WRITTEN.items():
-            temporary = re.compile(rf"\.(?:{names}){_TMP_SUFFIX}")
-            for where in [self.path] if folder == "." else self.path.glob(folder):
-                if where.is_dir() and not where.is_symlink():
-                    for tmp in where.iterdir():
-                        if temporary.fullmatch(tmp.name) and tmp.is_file():
-                            tmp.unlink()
-
-
-def open_folder(out: Path, manifest: dict, *, overwrite: bool) -> SweepDir:
+def open_folder(out: Path, manifest: dict, *, overwrite: bool) -> ResultsDir:
     """The results folder for the sweep whose manifest is ``manifest``: new, resumed, or
-    (``overwrite``) started again. A complete folder of the same sweep is opened as it is,
-    without marking it running: a rerun that then fails leaves it complete."""
+    (``overwrite``) started again; its cleanup removes only :mod:`~swarmforage.atomic`'s
+    temporary names, so ``.gitignore``, ``.git/`` or a user's notes in ``--out`` stay. A
+    complete folder of the same sweep is opened as it is, without marking it running: a
+    rerun that then fails leaves it complete."""
     if not overwrite and (out / MANIFEST).is_file():
-        old = SweepDir.open(out)
+        old = ResultsDir.open(out)
         if old.complete and first_difference(old.manifest.get("plan"), manifest["plan"]) is None:
             old.remove_temporary_files()
             return old
-    return SweepDir.create(out, manifest, resume=not overwrite, overwrite=overwrite)
+    return ResultsDir.create(out, manifest, resume=not overwrite, overwrite=overwrite)
 
 
 def sweep_manifest(sweep: Sweep, tasks: list[Task]) -> dict:
@@ -140,7 +117,7 @@ def read_trials(folder: Path) -> pd.DataFrame:
 def is_sweep_folder(path: Path) -> bool:
     """Whether ``path`` holds a sweep's results (rather than a run's)."""
     try:
-        return "sweep" in SweepDir.open(path).manifest["plan"]
+        return "sweep" in ResultsDir.open(path).manifest["plan"]
     except ResultsDirError:
         return False
 
@@ -166,7 +143,7 @@ class SweepResults:
 
 def load_sweep_results(path: str | Path) -> SweepResults:
     """The saved results of a completed sweep in ``path``."""
-    folder = SweepDir.open(path)
+    folder = ResultsDir.open(path)
     if "sweep" not in folder.manifest["plan"]:
         raise ResultsDirError(f"{folder.path} holds a run, not a sweep")
     if not folder.complete:
