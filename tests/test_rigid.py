@@ -19,7 +19,13 @@ from swarmforage.engine import Simulation
 from swarmforage.layout import random_poses
 from swarmforage.physics import integrate
 
-pymunk = pytest.importorskip("pymunk")
+from conftest import skip_or_fail
+
+try:
+    import pymunk  # noqa: F401  (the 'rigid' extra)
+except ImportError:
+    skip_or_fail("pymunk is not installed (pip install swarmforage[rigid]): rigid contacts "
+                 "are not tested")
 from swarmforage.contacts_rigid import MAX_STEP, OVERLAP_BOUND, RigidContacts  # noqa: E402
 
 R = epuck.BODY_RADIUS
