@@ -154,6 +154,17 @@ def test_more_workers_than_the_memory_holds_exit_2_with_the_estimate(tmp_path, m
     assert not (tmp_path / "o").exists()
 
 
+def test_a_sweep_larger_than_the_memory_available_exits_2_with_the_estimate(tmp_path,
+                                                                           monkeypatch):
+    from swarmforage import limits
+    monkeypatch.setattr(limits, "available_memory", lambda: 10 ** 3)
+    result = invoke("sweep", write_sweep(tmp_path, SMALL), "--out", tmp_path / "o")
+    need = 4 * 21 * limits.COUNT_ROW_BYTES / 1e9  # 4 one-trial tasks of 20 steps and t = 0
+    assert result.exit_code == 2
+    assert f"run: needs about {need:.3g} GB" in result.stderr, result.stderr
+    assert not (tmp_path / "o").exists()
+
+
 def test_a_thousand_workers_are_refused_by_the_cores(monkeypatch):
     from swarmforage.errors import ConfigError
     from swarmforage.sweep import cluster

@@ -24,6 +24,7 @@ from rich.progress import (BarColumn, Progress, ProgressColumn, TextColumn, Time
 from rich.text import Text
 
 from ..errors import ConfigError
+from ..limits import check_memory
 from ..storage import slug
 from .cluster import dask_client
 from .dataset import (SweepResults, open_folder, read_trials, sweep_manifest, task_path,
@@ -83,6 +84,7 @@ def run_sweep(sweep: Sweep | str | Path, out: str | Path | None = None, *,
         raise ConfigError("workers", f"{workers} is out of range", allowed="1 <= value",
                           source="--workers")
     tasks = plan_tasks(sweep)
+    check_memory([t.batch for t in tasks])  # the count series of every cell's trials
     out = Path(out) if out is not None else Path("results") / slug(sweep.name)
     console = Console(stderr=True, quiet=not progress, soft_wrap=True)  # greppable lines
     # Connect before writing anything (a wrong address writes nothing), but only if there
