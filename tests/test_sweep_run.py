@@ -18,7 +18,7 @@ from click.testing import CliRunner
 
 from swarmforage.cli import main
 from swarmforage.sweep import load_sweep, read_trials, run_sweep
-from swarmforage.sweep.dataset import TRIALS
+from swarmforage.sweep.dataset import TASKS, TRIALS
 
 from test_sweep_spec import BASE, GRID, write_sweep
 
@@ -153,10 +153,18 @@ KILL_AFTER = 3
 DEADLINE = 300.0
 
 
+def _saved_tasks(out: Path) -> list[Path]:
+    """The records of the saved tasks (a task counts as saved once its record, written
+    after its trials file, exists)."""
+    return sorted(out.glob(f"{TASKS}/*/*.json"))
+
+
 def _saved_files(out: Path) -> dict[Path, tuple[int, str]]:
-    """Every saved task file: mtime [ns] and sha256."""
+    """Every saved task's trials file and record: mtime [ns] and sha256."""
+    records = _saved_tasks(out)
+    files = records + [out / TRIALS / r.parent.name / f"{r.stem}.parquet" for r in records]
     return {p: (p.stat().st_mtime_ns, hashlib.sha256(p.read_bytes()).hexdigest())
-            for p in out.glob(f"{TRIALS}/*/*.parquet")}
+            for p in files}
 
 
 def _sweep_and_kill(path: Path, out: Path) -> str:
@@ -170,7 +178,7 @@ def _sweep_and_kill(path: Path, out: Path) -> str:
     deadline = time.monotonic() + DEADLINE
     try:
         while (proc.poll() is None and time.monotonic() < deadline
-               and len(list(out.glob(f"{TRIALS}/*/*.parquet"))) < KILL_AFTER):
+               and len(_saved_tasks(out)) < KILL_AFTER):
             time.sleep(0.005)
         late = proc.poll() is None and time.monotonic() >= deadline
         if proc.poll() is None:
@@ -204,7 +212,7 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
     else:
         pytest.fail("every sweep finished before the kill, even with 400 rounds")
     saved = _saved_files(out)
-    assert KILL_AFTER <= len(saved) < 2 * rounds, len(saved)
+    assert KILL_AFTER <= len(_saved_tasks(out)) < 2 * rounds, len(_saved_tasks(out))
     assert json.loads((out / "manifest.json").read_text())["status"] == "running"
 
     resumed = invoke("sweep", path, "--out", out, "--no-figures")
@@ -212,7 +220,7 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
     assert "tasks are saved already: running the others" in resumed.stderr
     after = _saved_files(out)
     assert {p: after[p] for p in saved} == saved  # not re-simulated, not rewritten
-    assert len(after) == 2 * rounds
+    assert len(_saved_tasks(out)) == 2 * rounds
     whole = run_sweep(path, tmp_path / "whole", workers=1, figures=False)
     pd.testing.assert_frame_equal(read_trials(out), read_trials(whole.path), check_exact=True)
     assert len(read_trials(out)) == 2 * rounds  # none lost, none twice
