@@ -255,13 +255,9 @@ class Scenario:
                                       allowed=f"1..{self.robots.n_rounds}")
         half = self.arena.half
         if self.disks.positions is None:
-            most = disk_room(self.disks.radius, half)
-            if self.disks.n > most:
-                raise ConfigError("disks.count", f"{self.disks.n} disks do not fit a random "
-                                  f"layout in this {self.arena.side:g} m arena",
-                                  allowed=f"at most {most} disks of radius "
-                                  f"{self.disks.radius:g} m, covering "
-                                  f"{MAX_COVER * 100:g} % of the floor")
+            self._check_room("disks.count", self.disks.n,
+                             disk_room(self.disks.radius, half),
+                             f"disks of radius {self.disks.radius:g} m, covering")
         disks = self.disk_positions()
         outside = np.abs(disks) > half
         if outside.any():
@@ -272,15 +268,22 @@ class Scenario:
             for r in range(self.robots.n_rounds):
                 _check_poses(self.initial_poses(r), self.robots.radius, half, r)
         else:
-            most = robot_room(self.robots.radius, half)
-            if self.robots.count > most:
-                raise ConfigError("robots.count", f"{self.robots.count} robots do not fit a "
-                                  f"random layout in this {self.arena.side:g} m arena",
-                                  allowed=f"at most {most} robots: bodies with half their "
-                                  f"{ROBOT_GAP:g} m gap around them covering at most "
-                                  f"{MAX_COVER * 100:g} % of the floor")
+            self._check_room("robots.count", self.robots.count,
+                             robot_room(self.robots.radius, half),
+                             f"robots: bodies with half their {ROBOT_GAP:g} m gap around "
+                             "them covering at most")
         from .controllers import controller_options  # late import: registry needs scenario
         controller_options(self.controller)
+
+    def _check_room(self, key: str, count: int, most: int, what: str) -> None:
+        """Refuse a random layout of more items than fit (:mod:`~swarmforage.layout`): its
+        placement would search for a very long time before failing."""
+        if count > most:
+            items = key.split(".")[0]
+            raise ConfigError(key, f"{count} {items} do not fit a random layout in this "
+                              f"{self.arena.side:g} m arena",
+                              allowed=f"at most {most} {what} {MAX_COVER * 100:g} % of the "
+                              "floor")
 
     # -- derived data -------------------------------------------------------------------
     def disk_positions(self) -> np.ndarray:
