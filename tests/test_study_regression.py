@@ -21,22 +21,23 @@ import pytest
 from swarmforage import Simulation, load_scenario
 from swarmforage.metrics import aggregated_robots
 
-#: (scenario, round): (mean collected by 60 s, its sample std, mean aggregated, its std).
+#: (scenario, round): (mean collected by 60 s, its sample std, mean aggregated, its std);
+#: a lone robot has no aggregation value (None).
 BASELINE = {
     # code variant (the default)
-    ("paper-1robot", 1): (13.90, 1.37, 0.00, 0.00),
-    ("paper-1robot", 2): (12.60, 1.51, 0.00, 0.00),
-    ("paper-1robot", 3): (13.20, 1.81, 0.00, 0.00),
-    ("paper-1robot", 4): (11.60, 1.43, 0.00, 0.00),
+    ("paper-1robot", 1): (13.90, 1.37, None, None),
+    ("paper-1robot", 2): (12.60, 1.51, None, None),
+    ("paper-1robot", 3): (13.20, 1.81, None, None),
+    ("paper-1robot", 4): (11.60, 1.43, None, None),
     ("paper-5robots", 1): (37.70, 0.95, 3.10, 1.29),
     ("paper-5robots", 2): (37.70, 1.42, 3.00, 1.63),
     ("paper-5robots", 3): (37.70, 2.31, 2.70, 1.77),
     ("paper-5robots", 4): (37.50, 2.64, 2.20, 1.03),
     # text variant
-    ("paper-1robot-text", 1): (13.90, 0.99, 0.00, 0.00),
-    ("paper-1robot-text", 2): (12.00, 1.41, 0.00, 0.00),
-    ("paper-1robot-text", 3): (13.10, 1.52, 0.00, 0.00),
-    ("paper-1robot-text", 4): (10.90, 2.47, 0.00, 0.00),
+    ("paper-1robot-text", 1): (13.90, 0.99, None, None),
+    ("paper-1robot-text", 2): (12.00, 1.41, None, None),
+    ("paper-1robot-text", 3): (13.10, 1.52, None, None),
+    ("paper-1robot-text", 4): (10.90, 2.47, None, None),
     ("paper-5robots-text", 1): (38.40, 1.43, 4.00, 1.05),
     ("paper-5robots-text", 2): (38.00, 1.89, 4.10, 1.29),
     ("paper-5robots-text", 3): (38.50, 1.43, 3.10, 1.60),
@@ -58,12 +59,13 @@ def test_study_per_round_means_stay_within_tolerance(name):
     for r in sc.round_numbers:
         result = Simulation(sc, r).run()
         collected = result.count_at(sc.run.foraging_time)
-        aggregated = aggregated_robots(result.final_poses, sc.robots.radius,
-                                       sc.metrics.aggregation_gap, sc.metrics.min_group)
         mean_c, std_c, mean_a, std_a = BASELINE[(name, r)]
-        print(f"{name} round {r}: collected {collected.mean():.2f} (was {mean_c:.2f}), "
-              f"aggregated {aggregated.mean():.2f} (was {mean_a:.2f})")
+        print(f"{name} round {r}: collected {collected.mean():.2f} (was {mean_c:.2f})")
         assert collected.size == TRIALS
         assert abs(collected.mean() - mean_c) <= tolerance(std_c)
-        if sc.robots.count > 1:  # a lone robot is never aggregated: that row cannot fail
-            assert abs(aggregated.mean() - mean_a) <= tolerance(std_a)
+        if mean_a is None:
+            continue
+        aggregated = aggregated_robots(result.final_poses, sc.robots.radius,
+                                       sc.metrics.aggregation_gap, sc.metrics.min_group)
+        print(f"  aggregated {aggregated.mean():.2f} (was {mean_a:.2f})")
+        assert abs(aggregated.mean() - mean_a) <= tolerance(std_a)
