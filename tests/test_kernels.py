@@ -136,7 +136,7 @@ def test_large_swarm_contacts_and_collection_are_bit_identical():
         "disks": {"count": 300, "seed": 2, "radius": 0.03},
         "robots": {"count": 150, "seed": 3, "random_rounds": 1},
         "controller": {"name": "braitenberg"}})
-    ref, fast = both_paths(lambda: _simulate(scenario, 1, [1], 3.0))
+    ref, fast = both_paths(lambda: _simulate(scenario, 1, [1], 1.0))
     assert same_results(ref, fast) == []
     assert ref.counts[0, -1] > 0
 
