@@ -353,5 +353,7 @@ end
     seed = trial_seeds(2019, "small", 1, 1)[0]
     assert f"small round 1, trial 0 (seed {seed}): " in result.stderr
     assert "bad.lua:3: wheels on fire" in result.stderr and "--resume" in result.stderr
+    assert "the run stopped; nothing was saved" in result.stderr  # its one batch failed
+    assert not list((tmp_path / "out" / "batches").glob("*.json"))
     manifest = json.loads((tmp_path / "out" / "manifest.json").read_text())
     assert manifest["status"] == "running" and not (tmp_path / "out" / "trials.parquet").exists()

@@ -76,11 +76,8 @@ def _user_errors(command: Callable) -> Callable:
             _fail(str(err), 2)
         except OSError as err:
             _os_error(err, out)
-        except experiment.TrialFailed as err:
-            _fail(f"{err}\nThe batches finished before it are saved: fix the script, then run "
-                  "the same command with --resume.", 1)
-        except experiment.MetricFailed as err:
-            _fail(str(err), 1)
+        except (experiment.TrialFailed, experiment.MetricFailed) as err:
+            _fail(str(err), 1)  # each says what is saved
         except KeyboardInterrupt as err:  # a run's RunInterrupted says what it saved
             _fail(str(err) or "interrupted before this run saved anything", 130)
     return wrapper

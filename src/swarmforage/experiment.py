@@ -316,6 +316,11 @@ def run_experiment(scenarios: ScenarioLike | Sequence[ScenarioLike], out: str | 
     except KeyboardInterrupt:
         raise RunInterrupted(_saved_text(folder, len(batches) - len(todo) + len(saved),
                                          len(batches), len(saved))) from None
+    except TrialFailed as err:
+        raise TrialFailed(f"{err}\n" + _saved_text(
+            folder, len(batches) - len(todo) + len(saved), len(batches), len(saved),
+            stopped="the run stopped", then="fix the cause, then run the same command "
+            "with --resume to finish")) from None
     results.manifest = folder.manifest
     return results
 
@@ -334,13 +339,14 @@ def _unfinished(batches: Sequence[Batch], folder: ResultsDir) -> list[Batch]:
     return todo
 
 
-def _saved_text(folder: ResultsDir, saved: int, total: int, by_this_run: int) -> str:
-    """What an interrupted run tells: how many batches are saved, or that none is."""
-    then = "run the same command with --resume to finish"
+def _saved_text(folder: ResultsDir, saved: int, total: int, by_this_run: int, *,
+                stopped: str = "interrupted",
+                then: str = "run the same command with --resume to finish") -> str:
+    """What a run that stopped early tells: how many batches are saved, or that none is."""
     if saved == 0:
-        return (f"interrupted; nothing was saved in {folder.path} (no batch had finished): "
+        return (f"{stopped}; nothing was saved in {folder.path} (no batch had finished): "
                 f"{then}")
-    return (f"interrupted; {saved} of {total} batches are saved in {folder.path} "
+    return (f"{stopped}; {saved} of {total} batches are saved in {folder.path} "
             f"({by_this_run} by this run): {then}")
 
 
