@@ -5,6 +5,11 @@ from __future__ import annotations
 import importlib
 import importlib.util
 import os
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Sequence
 from types import ModuleType
 
 import numpy as np
@@ -66,3 +71,34 @@ def numba_expected() -> bool:
         pytest.fail("numba is not installed in CI: the compiled path would go untested",
                     pytrace=False)
     return False
+
+
+def run_and_kill(args: Sequence[str], saved: Callable[[], int], after: int,
+                 deadline: float, what: str) -> str:
+    """Run ``python -m swarmforage.cli ARGS`` in a new session and SIGKILL it once
+    ``saved()`` (finished batches or tasks, counted by their records) reaches ``after``,
+    then whatever of its process group is left (a pool, a local cluster). Returns "killed",
+    or "finished" when it ended first; fails the test when ``deadline`` [s] passes."""
+    proc = subprocess.Popen([sys.executable, "-m", "swarmforage.cli", *args],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                            start_new_session=True, env=os.environ.copy())
+    end = time.monotonic() + deadline
+    try:
+        while proc.poll() is None and time.monotonic() < end and saved() < after:
+            time.sleep(0.005)
+        late = proc.poll() is None and time.monotonic() >= end
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGKILL)  # the command itself, mid-run
+    finally:
+        proc.wait(timeout=deadline)
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)  # its workers
+        except ProcessLookupError:
+            pass  # none left
+        stderr = proc.stderr.read().decode()
+        proc.stderr.close()
+    assert not late, f"no {after} {what} within {deadline:.0f} s: {stderr}"
+    if proc.returncode == 0:
+        return "finished"
+    assert proc.returncode == -signal.SIGKILL, f"it failed by itself: {stderr}"
+    return "killed"

@@ -4,11 +4,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import signal
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import pandas as pd
@@ -20,6 +15,8 @@ from swarmforage.cli import main
 from swarmforage.experiment import run_experiment
 from swarmforage.rng import trial_seeds
 from swarmforage.scenario import load_scenario
+
+from conftest import run_and_kill
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY = ["reproduce", "--trials", "2", "--duration", "2", "--workers", "2"]
@@ -227,30 +224,11 @@ def _batch_files(out: Path) -> dict[Path, tuple[int, str]]:
 
 
 def _run_and_kill(scenario: Path, out: Path) -> str:
-    """Run ``scenario`` in a subprocess and SIGKILL its process group (it and its pool) once
-    ``KILL_AFTER`` batches have finished. Returns "killed", or "finished" when the run
-    ended first; fails the test when the deadline passes."""
-    command = [sys.executable, "-m", "swarmforage.cli", "run", str(scenario), "--out",
-               str(out), "--workers", "2", "--no-figures"]
-    proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            start_new_session=True, env=os.environ.copy())
-    deadline = time.monotonic() + DEADLINE
-    try:
-        while (proc.poll() is None and time.monotonic() < deadline
-               and len(list((out / "batches").glob("*.json"))) < KILL_AFTER):
-            time.sleep(0.005)
-        late = proc.poll() is None and time.monotonic() >= deadline
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-    finally:
-        proc.wait(timeout=DEADLINE)
-        stderr = proc.stderr.read().decode()
-        proc.stderr.close()
-    assert not late, f"no {KILL_AFTER} batches within {DEADLINE:.0f} s: {stderr}"
-    if proc.returncode == 0:
-        return "finished"
-    assert proc.returncode == -signal.SIGKILL, f"the run failed by itself: {stderr}"
-    return "killed"
+    """Run ``scenario`` with ``--workers 2`` and kill it (and its pool) once ``KILL_AFTER``
+    batches have finished (:func:`conftest.run_and_kill`)."""
+    return run_and_kill(["run", str(scenario), "--out", str(out), "--workers", "2",
+                         "--no-figures"], lambda: len(list((out / "batches").glob("*.json"))),
+                        KILL_AFTER, DEADLINE, "batches")
 
 
 def test_a_killed_run_resumes_to_the_uninterrupted_result(tmp_path):

@@ -5,11 +5,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
-import signal
-import subprocess
-import sys
-import time
 from pathlib import Path
 
 import pandas as pd
@@ -20,6 +15,7 @@ from swarmforage.cli import main
 from swarmforage.sweep import load_sweep, read_trials, run_sweep
 from swarmforage.sweep.dataset import TASKS, TRIALS
 
+from conftest import run_and_kill
 from test_sweep_spec import BASE, GRID, write_sweep
 
 RESULT_COLUMNS = ["scenario", "round", "trial", "seed", "collected", "collected_final",
@@ -168,34 +164,11 @@ def _saved_files(out: Path) -> dict[Path, tuple[int, str]]:
 
 
 def _sweep_and_kill(path: Path, out: Path) -> str:
-    """Run the sweep in a subprocess, SIGKILL it once ``KILL_AFTER`` tasks are saved, then
-    its local cluster's processes. "killed", or "finished" when it ended first; fails
-    the test when the deadline passes."""
-    command = [sys.executable, "-m", "swarmforage.cli", "sweep", str(path), "--out", str(out),
-               "--workers", "2", "--no-figures"]
-    proc = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            start_new_session=True)
-    deadline = time.monotonic() + DEADLINE
-    try:
-        while (proc.poll() is None and time.monotonic() < deadline
-               and len(_saved_tasks(out)) < KILL_AFTER):
-            time.sleep(0.005)
-        late = proc.poll() is None and time.monotonic() >= deadline
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGKILL)  # the command itself, mid-sweep
-    finally:
-        proc.wait(timeout=DEADLINE)
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)  # its local cluster's worker processes
-        except ProcessLookupError:
-            pass  # none left
-        stderr = proc.stderr.read().decode()
-        proc.stderr.close()
-    assert not late, f"no {KILL_AFTER} tasks saved within {DEADLINE:.0f} s: {stderr}"
-    if proc.returncode == 0:
-        return "finished"
-    assert proc.returncode == -signal.SIGKILL, f"the sweep failed by itself: {stderr}"
-    return "killed"
+    """Run the sweep and kill it (then its local cluster) once ``KILL_AFTER`` tasks are
+    saved (:func:`conftest.run_and_kill`)."""
+    return run_and_kill(["sweep", str(path), "--out", str(out), "--workers", "2",
+                         "--no-figures"], lambda: len(_saved_tasks(out)), KILL_AFTER,
+                        DEADLINE, "tasks saved")
 
 
 def test_a_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
