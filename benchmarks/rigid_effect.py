@@ -45,19 +45,6 @@ def _with_contacts(scenario, contacts: str, trials: int):
                                                     duration=duration))
 
 
-class _CpuTimer(StageTimer):
-    """A stage timer on this process's CPU time, which a shared machine does not inflate."""
-
-    def start(self) -> None:
-        self.steps += 1
-        self._last = time.process_time()
-
-    def lap(self, stage: str) -> None:
-        now = time.process_time()
-        self.totals[stage] += now - self._last
-        self._last = now
-
-
 def _contact_shares(sim: Simulation) -> np.ndarray:
     """Shares of the robots touching a wall, within IR range of one (sensed), and
     touching another robot."""
@@ -78,7 +65,8 @@ def _play(scenario, round_number: int, detail: bool
     frame = shares = None
     if detail:
         sim = Simulation(scenario, round_number)
-        sim.timer = _CpuTimer()  # a timer keeps the run kernel off: every step in Python
+        # a timer keeps the run kernel off: every step in Python, on CPU time
+        sim.timer = StageTimer(time.process_time)
         steps = int(round(scenario.run.duration / scenario.physics.dt))
         shares, start = np.zeros(3), time.process_time()
         for _ in range(steps):

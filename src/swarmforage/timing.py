@@ -11,27 +11,31 @@ from __future__ import annotations
 
 import time
 from collections import defaultdict
+from collections.abc import Callable
 
 #: The stages of a step, in the order they run.
 STAGES = ("sense: proximity", "sense: camera", "decide", "act", "record")
 
 
 class StageTimer:
-    """Accumulates wall time per stage between :meth:`start` and successive :meth:`lap`."""
+    """Accumulates time per stage between :meth:`start` and successive :meth:`lap`, read
+    from ``clock`` (wall time by default; ``time.process_time`` for CPU time, which a
+    shared machine does not inflate)."""
 
-    def __init__(self) -> None:
+    def __init__(self, clock: Callable[[], float] = time.perf_counter) -> None:
         self.totals: dict[str, float] = defaultdict(float)
         self.steps = 0
+        self._clock = clock
         self._last = 0.0
 
     def start(self) -> None:
         """A step begins: laps are measured from now."""
         self.steps += 1
-        self._last = time.perf_counter()
+        self._last = self._clock()
 
     def lap(self, stage: str) -> None:
         """The stage ``stage`` just ended: add the time since the previous lap to it."""
-        now = time.perf_counter()
+        now = self._clock()
         self.totals[stage] += now - self._last
         self._last = now
 
