@@ -14,10 +14,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from swarmforage.camera import CameraSpec, FastCamera, ReferenceCamera
-from swarmforage.camera.agreement import compare
-from swarmforage.camera.scenes import random_scene
-from swarmforage.camera.vrep_blob import pack_blobs
+from swarmforage.sense.camera import CameraSpec, FastCamera, ReferenceCamera
+from swarmforage.sense.camera.agreement import compare
+from swarmforage.sense.camera.scenes import random_scene
+from swarmforage.sense.camera.vrep_blob import pack_blobs
 
 RES = 128
 PACKED = ("size", "orientation", "x", "y", "width", "height", "colour", "source")

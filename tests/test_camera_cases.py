@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from swarmforage.camera import (COLOUR_GREEN, COLOUR_RED, CameraScene, CameraSpec, FastCamera,
+from swarmforage.sense.camera import (COLOUR_GREEN, COLOUR_RED, CameraScene, CameraSpec, FastCamera,
                                 ReferenceCamera, make_camera)
 
 RES = 128
@@ -182,7 +182,7 @@ def test_make_camera_picks_the_model():
 
 def test_batch_views_are_independent():
     """The fast camera's batched result equals per-trial results (no cross-trial leaks)."""
-    from swarmforage.camera.scenes import random_scene
+    from swarmforage.sense.camera.scenes import random_scene
     sc = random_scene(21, batch=4)
     cam = FastCamera(CameraSpec(max_blobs=32))
     whole = cam.observe(sc)

@@ -29,7 +29,7 @@ import pytest
 from scipy import ndimage
 
 from swarmforage import accel
-from swarmforage.camera import (COLOUR_RED, CameraScene, CameraSpec, FastCamera,
+from swarmforage.sense.camera import (COLOUR_RED, CameraScene, CameraSpec, FastCamera,
                                 ReferenceCamera)
 
 RES = 128

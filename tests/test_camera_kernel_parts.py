@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from swarmforage import accel
-from swarmforage.camera import CameraSpec, FastCamera
-from swarmforage.camera.scenes import random_scene
+from swarmforage.sense.camera import CameraSpec, FastCamera
+from swarmforage.sense.camera.scenes import random_scene
 
 from conftest import require_numba
 

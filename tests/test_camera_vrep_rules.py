@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from swarmforage.camera import COLOUR_GREEN, COLOUR_NONE, COLOUR_RED
-from swarmforage.camera.runs import Runs, blobs_from_runs
-from swarmforage.camera.vrep_blob import (blob_mask, detect, keep_saturated, rectangle_search)
+from swarmforage.sense.camera import COLOUR_GREEN, COLOUR_NONE, COLOUR_RED
+from swarmforage.sense.camera.runs import Runs, blobs_from_runs
+from swarmforage.sense.camera.vrep_blob import (blob_mask, detect, keep_saturated, rectangle_search)
 
 
 def search(points):

@@ -24,7 +24,7 @@ from hypothesis import strategies as st
 from swarmforage import experiment
 from swarmforage.cli import main
 from swarmforage.experiment import run_experiment
-from swarmforage.metrics import aggregated_robots
+from swarmforage.task.metrics import aggregated_robots
 from swarmforage.recording import RecordRequest
 from swarmforage.scenario import scenario_from_dict
 from swarmforage.storage import (MANIFEST, ResultsDir, ResultsDirError, load_results,

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from swarmforage import Simulation, accel, load_scenario
 from swarmforage.checks import check_determinism
 from swarmforage.controllers.marconi import FORAGING, REBOUND
-from swarmforage.physics import OVERLAP_TOLERANCE
+from swarmforage.act.physics import OVERLAP_TOLERANCE
 
 from conftest import make_scenario
 

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from swarmforage import accel
-from swarmforage.camera import CameraScene, CameraSpec, FastCamera
-from swarmforage.camera.scenes import random_scene
+from swarmforage.sense.camera import CameraScene, CameraSpec, FastCamera
+from swarmforage.sense.camera.scenes import random_scene
 
 from conftest import require_numba
 
@@ -156,7 +156,7 @@ def test_controller_variants_are_bit_identical():
 @pytest.mark.parametrize("noise, layout, robots", [(0.0, "vrep", 30), (0.002, "epuck", 100)])
 def test_proximity_kernel_is_bit_identical(noise, layout, robots):
     """Crowded random poses near walls and each other (dense and cell-list pairs)."""
-    from swarmforage.proximity import read_proximity
+    from swarmforage.sense.proximity import read_proximity
     from swarmforage.rng import TrialRandom
     from swarmforage.scenario import ProximitySpec
     rng = np.random.default_rng(robots)

@@ -12,7 +12,7 @@ import pytest
 from conftest import make_scenario
 
 from swarmforage import Simulation, load_scenario
-from swarmforage.camera.spec import COLOUR_GREEN, COLOUR_NONE, COLOUR_RED
+from swarmforage.sense.camera.spec import COLOUR_GREEN, COLOUR_NONE, COLOUR_RED
 from swarmforage.checks import check_determinism
 from swarmforage.lua.api import CONSTANTS
 from swarmforage.lua.objects import OBJECT_NAMES, object_handle, resolve

@@ -15,7 +15,7 @@ import pytest
 from scipy import stats
 
 from swarmforage import Simulation, epuck, load_scenario
-from swarmforage.camera.spec import COLOUR_GREEN, COLOUR_RED, BlobObservation
+from swarmforage.sense.camera.spec import COLOUR_GREEN, COLOUR_RED, BlobObservation
 from swarmforage.controllers import ControllerContext, Observation, build_controller
 from swarmforage.controllers.marconi import AGGREGATION, FORAGING, RANDOM, REBOUND
 from swarmforage.lua import examples_folder

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from swarmforage.camera.spec import COLOUR_GREEN, COLOUR_RED, BlobObservation
+from swarmforage.sense.camera.spec import COLOUR_GREEN, COLOUR_RED, BlobObservation
 from swarmforage.controllers import ControllerContext, Observation, get_controller
 from swarmforage.controllers.marconi import (AGGREGATION, FORAGING, RANDOM, REBOUND,
                                              MarconiOptions, rebound_angle, search_angle)

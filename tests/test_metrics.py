@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from swarmforage.metrics import aggregated_robots, mean_std, round_stats, trial_frame
+from swarmforage.task.metrics import aggregated_robots, mean_std, round_stats, trial_frame
 from swarmforage.results import BatchResult
 
 R = 0.037

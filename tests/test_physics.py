@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from swarmforage import epuck
-from swarmforage.physics import (OVERLAP_TOLERANCE, collect_disks, integrate, motor_response,
+from swarmforage.act.physics import (OVERLAP_TOLERANCE, collect_disks, integrate, motor_response,
                                  resolve_contacts)
 from swarmforage.scenario import PhysicsSpec
 

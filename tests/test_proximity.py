@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from swarmforage.proximity import read_proximity, sensor_angles
+from swarmforage.sense.proximity import read_proximity, sensor_angles
 from swarmforage.rng import TrialRandom
 from swarmforage.scenario import ProximitySpec
 

@@ -17,7 +17,7 @@ from swarmforage import epuck, load_scenario
 from swarmforage.cli import main
 from swarmforage.engine import Simulation
 from swarmforage.layout import random_poses
-from swarmforage.physics import integrate
+from swarmforage.act.physics import integrate
 
 from conftest import skip_or_fail
 
@@ -26,7 +26,7 @@ try:
 except ImportError:
     skip_or_fail("pymunk is not installed (pip install swarmforage[rigid]): rigid contacts "
                  "are not tested")
-from swarmforage.contacts_rigid import MAX_STEP, OVERLAP_BOUND, RigidContacts  # noqa: E402
+from swarmforage.act.rigid import MAX_STEP, OVERLAP_BOUND, RigidContacts  # noqa: E402
 
 R = epuck.BODY_RADIUS
 HALF = 1.475
@@ -128,7 +128,7 @@ def test_a_stopped_robot_nobody_touches_stays_put():
 
 def test_rigid_without_pymunk_is_a_config_error_naming_the_extra(monkeypatch, tmp_path):
     monkeypatch.setitem(sys.modules, "pymunk", None)  # import pymunk now fails
-    monkeypatch.delitem(sys.modules, "swarmforage.contacts_rigid")
+    monkeypatch.delitem(sys.modules, "swarmforage.act.rigid")
     scene = tmp_path / "rigid.toml"
     scene.write_text('name = "rigid"\n[physics]\ncontacts = "rigid"\n')
     out = tmp_path / "out"

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from swarmforage import Simulation, load_scenario
-from swarmforage.metrics import aggregated_robots
+from swarmforage.task.metrics import aggregated_robots
 
 #: (scenario, round): (mean collected by 60 s, its sample std, mean aggregated, its std);
 #: a lone robot has no aggregation value (None).

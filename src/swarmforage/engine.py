@@ -16,12 +16,12 @@ import numpy as np
 
 from . import epuck
 from .accel import numba_enabled
-from .camera import make_camera
-from .camera.spec import CameraScene
+from .sense.camera import make_camera
+from .sense.camera.spec import CameraScene
 from .controllers import ControllerContext, Observation, build_controller
 from .errors import ControllerError
-from .physics import collect_disks, make_contacts, motor_response
-from .proximity import read_proximity
+from .act.physics import collect_disks, make_contacts, motor_response
+from .sense.proximity import read_proximity
 from .recording import Recorder, RecordSpec, scene_meta
 from .results import BatchResult
 from .rng import TrialRandom, trial_seeds
@@ -149,7 +149,7 @@ class Simulation:
         Runs ``physics_kernel`` when numba is enabled, else ``physics``: the same numbers
         (rigid contacts: always ``physics`` with ``contacts_rigid``)."""
         if numba_enabled() and self.scenario.physics.contacts == "kinematic":
-            from .physics_kernel import act_on
+            from .act.physics_kernel import act_on
             return act_on(self.state, command, self.scenario)
         sc, s = self.scenario, self.state
         command = np.clip(command, -epuck.MAX_WHEEL_SPEED, epuck.MAX_WHEEL_SPEED)

@@ -36,7 +36,7 @@ from . import __version__
 from .accel import numba_enabled
 from .errors import ConfigError, ControllerError
 from .limits import check_memory
-from .metrics import trial_frame
+from .task.metrics import trial_frame
 from .recording import RecordRequest, RecordSpec
 from .results import BatchResult
 from .rng import trial_seeds

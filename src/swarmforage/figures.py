@@ -25,7 +25,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Patch, Rectangle  # noqa: E402
 
-from .metrics import foraging_read_time, measures_aggregation, round_stats  # noqa: E402
+from .task.metrics import foraging_read_time, measures_aggregation, round_stats  # noqa: E402
 from .report import paper_range  # noqa: E402
 from .scenario import Scenario  # noqa: E402
 from .storage import Results, slug, write_atomic  # noqa: E402

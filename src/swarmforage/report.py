@@ -1,7 +1,7 @@
 """The summary of a run, and the report files in its folder.
 
 :func:`summary` gives, per scenario, round and metric, every trial's value with the round's
-:class:`~swarmforage.metrics.RoundStats`. The same numbers are rendered as a rich table (the
+:class:`~swarmforage.task.metrics.RoundStats`. The same numbers are rendered as a rich table (the
 terminal), Markdown (``summary.md``) and JSON (``summary.json``, and ``--json`` on stdout).
 """
 
@@ -14,7 +14,7 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from .metrics import foraging_read_time, measures_aggregation, round_stats
+from .task.metrics import foraging_read_time, measures_aggregation, round_stats
 from .scenario import Scenario
 from .storage import Results, write_json, write_text
 

@@ -20,67 +20,15 @@ import functools
 import numpy as np
 
 from .accel import load_numba, parallel_enabled
-from .camera import fast_kernel as fk
+from .sense.camera import driver as camera
 from .controllers.marconi_kernel import decide_robot
-from .physics_kernel import act_trial
-from .proximity_kernel import read_robot, read_trial, trial_grid
+from .act.physics_kernel import act_trial
+from .sense.proximity_kernel import read_robot, read_trial, trial_grid
 
 nb = load_numba()
 
 _jit = nb.njit(cache=True, error_model="numpy")
 _INT32_MIN = np.iinfo(np.int32).min
-
-
-@_jit
-def _clear_views(b, floats, colour, source, valid, count):
-    """Trial ``b``'s blob slots as ``BlobObservation.empty`` leaves them."""
-    floats[:, b] = 0.0
-    colour[b] = 0
-    source[b] = _INT32_MIN
-    valid[b] = False
-    count[b] = 0
-
-
-@_jit
-def _observe_view(v, p, d, c, c_prm, parts, normals, rows, angles, grids, bufs, out):
-    """View ``v`` of the one-trial slices ``p, d, c`` into ``out``; returns the camera
-    buffers, grown (and the view redone) when the view needed more room."""
-    while not fk.one_view(v, p, d, c, c_prm, parts, normals, rows, angles, grids, bufs, out):
-        bufs = fk.buffers(2 * bufs[0].shape[0], 2 * bufs[2].shape[0], d.shape[1],
-                               p.shape[1], int(c_prm[fk.P_RES]))
-    return bufs
-
-
-@_jit
-def _trial_slices(b, poses, disks, collected, blobs):
-    """Trial ``b``'s arrays as one-trial batches, the camera kernel's view of a trial."""
-    floats, colour, source, valid, count = blobs
-    _clear_views(b, floats, colour, source, valid, count)
-    out = (floats[:, b:b + 1], colour[b:b + 1], source[b:b + 1], valid[b:b + 1],
-           count[b:b + 1])
-    return poses[b:b + 1], disks[b:b + 1], collected[b:b + 1], out
-
-
-@_jit
-def _observe_trial(b, poses, disks, collected, c_prm, parts, angles, blobs, bufs, rows,
-                   grids, steady):
-    """Every view of trial ``b`` into ``blobs`` (the camera kernel on the trial alone);
-    returns the camera buffers and the culling grids (kept when ``steady``: see
-    ``fast_kernel.grids_of``)."""
-    p, d, c, out = _trial_slices(b, poses, disks, collected, blobs)
-    if not steady:
-        grids = fk.grids_of(p, d, c_prm)
-    normals = fk.normals_of(p, parts)
-    for v in range(poses.shape[1]):
-        bufs = _observe_view(v, p, d, c, c_prm, parts, normals, rows, angles, grids, bufs,
-                             out)
-    return bufs, grids
-
-
-@_jit
-def _steady_grids(poses, disks):
-    """Whether the camera's culling grids stay the same whatever the positions."""
-    return poses.shape[1] <= fk.GRID_MIN and disks.shape[1] <= fk.GRID_MIN
 
 
 @_jit
@@ -130,23 +78,23 @@ def _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs
     count. Every array is the whole batch's; the trial reads and writes its own rows."""
     poses, _, disks, collected_by, _, state = world
     angles, q_prm, c_prm, parts, tables = sensing
+    cam = (c_prm, parts, tables)
     dt, keys, flag, switch_time, phases, weights, w_stream, front_stream, k_prm = control
     prox, command, newly, collected = scratch
     floats, colour, valid = blobs[0], blobs[1], blobs[3]
     size, orient, xs, ys = floats[0], floats[1], floats[2], floats[3]  # views made once
     robots, n_disks = poses.shape[1], disks.shape[1]
     near = np.empty(max(robots, 1), np.int64)
-    bufs = fk.buffers(256, 512, n_disks, robots, int(c_prm[fk.P_RES]))
-    rows = fk.rows_of(c_prm)
-    steady = _steady_grids(poses, disks)
-    grids = fk.grids_of(poses[b:b + 1], disks[b:b + 1], c_prm)
+    bufs, rows = camera.new_scratch(cam, n_disks, robots)
+    steady = camera.steady_grids(poses, disks)
+    grids = camera.first_grids(b, poses, disks, cam)
     for k in range(steps):
         step = first + k
         read_trial(b, poses, angles, q_prm, q_noise[k], prox, near)
         for d in range(n_disks):
             collected[b, d] = collected_by[b, d] >= 0
-        bufs, grids = _observe_trial(b, poses, disks, collected, c_prm, parts, tables,
-                                     blobs, bufs, rows, grids, steady)
+        bufs, grids = camera.observe_trial(b, poses, disks, collected, cam, blobs, bufs,
+                                           rows, grids, steady)
         phase = 0 if step * dt <= switch_time else 1  # Behaviour state (lines 127-129)
         weight, option = weights[phase], phases[phase]
         for i in range(robots):
@@ -182,16 +130,14 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
     couple the robots)."""
     poses, _, disks, collected_by, _, state = world
     angles, q_prm, c_prm, parts, tables = sensing
+    cam = (c_prm, parts, tables)
     dt, keys, flag, switch_time, phases, weights, w_stream, front_stream, k_prm = control
     prox, command, newly, collected = scratch
     floats, colour, valid = blobs[0], blobs[1], blobs[3]
     size, orient, xs, ys = floats[0], floats[1], floats[2], floats[3]
     batch, robots, n_disks = poses.shape[0], poses.shape[1], disks.shape[1]
     chunks = min(robots, chunks)
-    res = int(c_prm[fk.P_RES])
-    rows = fk.rows_of(c_prm)
-    normals = np.empty((1, robots, parts.shape[0], 2))
-    first_grids = fk.grids_of(poses[:1], disks[:1], c_prm)  # one trial: disks kept
+    kept_grids = camera.first_grids(0, poses, disks, cam)  # one trial: disks kept
     for k in range(steps):
         step = first + k
         phase = 0 if step * dt <= switch_time else 1  # Behaviour state (lines 127-129)
@@ -200,21 +146,21 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
             for d in range(n_disks):
                 collected[b, d] = collected_by[b, d] >= 0
             xy, grid = trial_grid(b, poses, q_prm)
-            p, d_, c, out = _trial_slices(b, poses, disks, collected, blobs)
-            grids = (fk.with_robots(first_grids, p, c_prm) if batch == 1
-                     else fk.grids_of(p, d_, c_prm))
+            p, d_, c, out, grids, normals = camera.trial_views(b, poses, disks, collected,
+                                                               cam, blobs, kept_grids,
+                                                               batch == 1)
             for chunk in nb.prange(chunks):  # every view reads every robot's normals
                 for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
-                    fk.robot_normals(normals, p, parts, 0, i)
+                    camera.robot_normals(normals, p, cam, i)
             for chunk in nb.prange(chunks):
                 near = np.empty(robots, np.int64)
                 trig = np.empty((angles.shape[0], 6))
-                bufs = fk.buffers(256, 512, n_disks, robots, res)
+                bufs, rows = camera.new_scratch(cam, n_disks, robots)
                 for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
                     read_robot(b, i, poses, angles, q_prm, q_noise[k], prox, near, xy, grid,
                                trig)
-                    bufs = _observe_view(i, p, d_, c, c_prm, parts, normals, rows, tables,
-                                         grids, bufs, out)
+                    bufs = camera.observe_view(i, p, d_, c, cam, normals, rows, grids,
+                                               bufs, out)
                     decide_robot(b, i, prox, valid, size, orient, xs, ys, colour, weight,
                                  keys[b], step, w_stream, front_stream, option, flag, state,
                                  command)
@@ -249,8 +195,8 @@ def supports(sim) -> bool:
 def advance(sim, steps: int, progress=None) -> None:
     """Advance ``sim`` (a ``Simulation`` that :func:`supports` accepts) by ``steps`` steps,
     exactly as that many ``sim.step()`` calls would."""
-    from . import physics_kernel
-    from .proximity import kernel_params, sensor_noise
+    from .act import physics_kernel
+    from .sense.proximity import kernel_params, sensor_noise
     sc, s, ctrl = sim.scenario, sim.state, sim.controller
     batch, robots = s.poses.shape[:2]
     noisy = sc.proximity.noise_std > 0
@@ -301,7 +247,7 @@ def _pick_loop(batch: int, robots: int):
     threads = nb.get_num_threads() if parallel_enabled() else 1
     if threads > 1 and batch >= threads:
         return run_parallel
-    if threads > 1 and batch * robots >= fk.PARALLEL_VIEWS:
+    if threads > 1 and batch * robots >= camera.PARALLEL_VIEWS:
         return functools.partial(run_robots_parallel, chunks=8 * threads)
     return run_serial
 

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from . import epuck
-from .camera.spec import CameraSpec
+from .sense.camera.spec import CameraSpec
 from .errors import ConfigError, read_user_text
 from .layout import (MAX_COVER, ROBOT_GAP, disk_room, random_disks, random_poses,
                      robot_room)
@@ -167,7 +167,7 @@ class PhysicsSpec:
 
     def check(self, key: str) -> None:
         if self.contacts == "rigid":
-            from .physics import rigid_contacts_class  # late import: physics needs scenario
+            from .act.physics import rigid_contacts_class  # late import: physics needs scenario
             rigid_contacts_class(f"{key}.contacts" if key else "contacts")
 
 

@@ -4,10 +4,21 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from .scenario import Scenario
+
+
+class World(NamedTuple):
+    """The world's arrays as the compiled stages take them (see :class:`WorldState`)."""
+
+    poses: np.ndarray
+    wheels: np.ndarray
+    disks_xy: np.ndarray
+    collected_by: np.ndarray
+    collected_step: np.ndarray
 
 
 @dataclass
@@ -40,6 +51,16 @@ class WorldState:
     def collected_count(self) -> np.ndarray:
         """``(B,)`` number of disks collected so far."""
         return self.collected.sum(axis=1)
+
+    def arrays(self) -> World:
+        """The arrays as :class:`World`, made contiguous float64 / int32 in place first (the
+        compiled stages write into them)."""
+        for name in ("poses", "wheels", "disks_xy"):
+            setattr(self, name, np.ascontiguousarray(getattr(self, name), dtype=np.float64))
+        for name in ("collected_by", "collected_step"):
+            setattr(self, name, np.ascontiguousarray(getattr(self, name), dtype=np.int32))
+        return World(self.poses, self.wheels, self.disks_xy, self.collected_by,
+                     self.collected_step)
 
     def copy(self) -> "WorldState":
         return WorldState(self.step, self.poses.copy(), self.wheels.copy(),

@@ -14,7 +14,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from ..camera.spec import BlobObservation, CameraSpec
+from ..sense.camera.spec import BlobObservation, CameraSpec
 from ..rng import TrialRandom
 
 

@@ -39,7 +39,7 @@ import numpy as np
 
 from .. import epuck
 from ..accel import numba_enabled
-from ..camera.spec import COLOUR_GREEN, BlobObservation
+from ..sense.camera.spec import COLOUR_GREEN, BlobObservation
 from ..portable_math import arctan
 from ..schema import option
 from . import register

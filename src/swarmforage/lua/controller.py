@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..camera.spec import BlobObservation
+from ..sense.camera.spec import BlobObservation
 from ..controllers import register
 from ..controllers.base import Action, Controller, ControllerContext, Observation
 from ..errors import ConfigError

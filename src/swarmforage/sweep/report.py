@@ -7,7 +7,7 @@ Per trial (:func:`metric_frame`), from the rows of the dataset and the cell's sc
 - ``aggregated_fraction``: the fraction of robots in a group at the end (NaN for a cell
   with fewer robots than ``metrics.min_group``, where it means nothing).
 
-Per cell, :class:`~swarmforage.metrics.RoundStats` of each, rendered as a rich table, as
+Per cell, :class:`~swarmforage.task.metrics.RoundStats` of each, rendered as a rich table, as
 Markdown (``summary.md``) and as JSON (``summary.json``; ``swarmforage report --json``).
 """
 
@@ -20,7 +20,7 @@ import pandas as pd
 from rich.console import Console
 from rich.table import Table
 
-from ..metrics import foraging_read_time, measures_aggregation, round_stats
+from ..task.metrics import foraging_read_time, measures_aggregation, round_stats
 from ..report import FIGURES, markdown_table
 from ..storage import write_json, write_text
 from .dataset import SweepResults

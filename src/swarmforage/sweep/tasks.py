@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from ..experiment import Batch, plan, simulate_batch
-from ..metrics import trial_frame
+from ..task.metrics import trial_frame
 from .spec import Cell, Sweep
 
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..camera.spec import COLOUR_BLUE, COLOUR_GREEN, COLOUR_NONE, COLOUR_RED
+from ..sense.camera.spec import COLOUR_BLUE, COLOUR_GREEN, COLOUR_NONE, COLOUR_RED
 from ..recording import Recording
 
 #: Known controller states: legend label and colour (kept clear of the disks' green and red).

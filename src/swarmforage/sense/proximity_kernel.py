@@ -12,8 +12,8 @@ import math
 
 import numpy as np
 
-from .accel import load_numba
-from .cells_kernel import DENSE_LIMIT, maybe_grid, neighbours
+from ..accel import load_numba
+from ..cells_kernel import DENSE_LIMIT, maybe_grid, neighbours
 
 nb = load_numba()
 

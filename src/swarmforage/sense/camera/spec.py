@@ -7,7 +7,7 @@ from typing import Protocol
 
 import numpy as np
 
-from ..schema import option
+from ...schema import option
 
 #: Colour codes of a blob, as the appendix's ``colorDetect`` (lines 36-42) reads the pixel at
 #: the blob's centroid: the largest of R, G, B. NONE: no channel is strictly largest (black).

@@ -18,7 +18,7 @@ import math
 import numpy as np
 import pymunk
 
-from . import epuck
+from .. import epuck
 
 #: Robot mass [kg]: the e-puck weighs about 150-200 g (GCtronic datasheet); we take 200 g.
 MASS = 0.2

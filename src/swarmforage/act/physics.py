@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import epuck
-from .errors import ConfigError
-from .neighbours import pairs_between, pairs_within
-from .scenario import PhysicsSpec
+from .. import epuck
+from ..errors import ConfigError
+from ..neighbours import pairs_between, pairs_within
+from ..scenario import PhysicsSpec
 
 #: Largest overlap [m] tolerated after contact resolution (then moves are undone).
 OVERLAP_TOLERANCE = 1e-9
@@ -122,7 +122,7 @@ def rigid_contacts_class(key: str = "physics.contacts") -> type:
     """``contacts_rigid.RigidContacts``, or a ConfigError at ``key`` when pymunk (the
     optional ``rigid`` extra) is not installed."""
     try:
-        from .contacts_rigid import RigidContacts
+        from .rigid import RigidContacts
     except ModuleNotFoundError as err:
         if err.name != "pymunk":
             raise

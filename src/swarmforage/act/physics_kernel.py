@@ -16,9 +16,9 @@ import math
 
 import numpy as np
 
-from . import epuck
-from .accel import load_numba, parallel_enabled
-from .cells_kernel import DENSE_LIMIT, maybe_grid, near, neighbours
+from .. import epuck
+from ..accel import load_numba, parallel_enabled
+from ..cells_kernel import DENSE_LIMIT, maybe_grid, near, neighbours
 from .physics import OVERLAP_TOLERANCE, PUSH_ITERATIONS
 
 nb = load_numba()

@@ -12,11 +12,11 @@ import functools
 
 import numpy as np
 
-from .accel import numba_enabled
-from .angles import wrap_angle
-from .neighbours import pairs_within
-from .rng import TrialRandom
-from .scenario import ProximitySpec
+from ..accel import numba_enabled
+from ..angles import wrap_angle
+from ..neighbours import pairs_within
+from ..rng import TrialRandom
+from ..scenario import ProximitySpec
 
 #: Sensor directions [deg], ePuck_proxSensor1..8, 0 = forward, positive = left (scene decode).
 VREP_ANGLES_DEG = (90.0, 45.0, 15.0, -15.0, -45.0, -90.0, -145.0, 145.0)

@@ -37,8 +37,8 @@ import math
 import numpy as np
 from llvmlite import ir
 
-from ..accel import load_numba
-from ..cells_kernel import sort_ascending
+from ...accel import load_numba
+from ...cells_kernel import sort_ascending
 
 nb = load_numba()
 cgutils, types = nb.core.cgutils, nb.types

@@ -18,8 +18,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from .results import BatchResult
-from .scenario import Scenario
+from ..results import BatchResult
+from ..scenario import Scenario
 
 
 def aggregated_robots(poses: np.ndarray, radius: float, gap: float,
