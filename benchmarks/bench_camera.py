@@ -8,8 +8,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from swarmforage import accel
-from swarmforage.camera import CameraSpec, FastCamera, ReferenceCamera
-from swarmforage.camera.scenes import random_scene
+from swarmforage.sense.camera import CameraSpec, FastCamera, ReferenceCamera
+from swarmforage.sense.camera.scenes import random_scene
 
 from .suite import Case
 

@@ -20,8 +20,8 @@ import time
 import numpy as np
 
 from swarmforage import Simulation
-from swarmforage.camera import CameraScene, FastCamera, fast_kernel
-from swarmforage.camera.scenes import random_scene
+from swarmforage.sense.camera import CameraScene, FastCamera, fast_kernel
+from swarmforage.sense.camera.scenes import random_scene
 
 from . import scenes
 
@@ -104,7 +104,7 @@ def time_per_view(camera: FastCamera, scene: CameraScene, repeats: int) -> float
 
 def work_counts(camera: FastCamera, scene: CameraScene) -> dict[str, float]:
     """Mean segments, runs, blobs per view and mean run end points per blob."""
-    from swarmforage.camera.runs import blobs_from_runs
+    from swarmforage.sense.camera.runs import blobs_from_runs
     views = scene.poses.shape[0] * scene.poses.shape[1]
     seg = camera.segments(scene)
     runs = camera.runs(scene)

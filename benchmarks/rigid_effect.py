@@ -24,7 +24,7 @@ import numpy as np
 from scipy.stats import ttest_ind
 
 from swarmforage import Simulation, load_scenario
-from swarmforage.metrics import trial_frame
+from swarmforage.task.metrics import trial_frame
 from swarmforage.run_kernel import supports_scenario
 from swarmforage.timing import StageTimer
 
