@@ -1,52 +1,24 @@
-"""Optional compiled kernels: numba when it is installed and not switched off.
+"""numba, loaded once with its on-disk cache in a directory keyed by the kernels' sources,
+and the decorators every compiled stage uses.
 
-The hot path has two implementations of its heaviest stages: numpy (always there, the
-reference) and numba kernels (``pip install swarmforage[fast]``) that compute the same
-numbers, bit for bit, many times faster. Which one runs is decided here, once per process:
-
-- ``SWARMFORAGE_NO_NUMBA=1`` in the environment forces numpy;
-- otherwise numba is used when it imports.
-
-Tests switch paths in-process with :func:`use_numba`. Kernel modules (``*_kernel.py``)
-load numba at their top (:func:`load_numba`) and are themselves imported only when a
-kernel is about to run, so ``import swarmforage`` never pays for loading numba; their
-functions are compiled with ``cache=True`` (numba's on-disk cache, in a directory per
-version of the kernels' sources), so only the first run on a machine compiles.
+Every hot stage is written once, as numba kernels (numba is a required dependency).
+``NUMBA_DISABLE_JIT=1`` runs them as plain Python, slowly, for debugging with pdb.
+Functions are compiled with ``cache=True`` (numba's on-disk cache), so only the first run on
+a machine compiles.
 """
 
 from __future__ import annotations
 
 import hashlib
-import importlib.util
 import os
 from pathlib import Path
-from types import ModuleType
 
-_enabled: bool | None = None
+import numba
+
 _parallel = True
-_cache_dir: str | None = None
 #: The files whose functions the kernels compile (their cache depends on all of them).
-KERNEL_SOURCES = ("*_kernel.py", "portable_math.py")
-
-
-def numba_enabled() -> bool:
-    """Whether the numba kernels run (installed, and not switched off)."""
-    global _enabled
-    if _enabled is None:
-        _enabled = (os.environ.get("SWARMFORAGE_NO_NUMBA", "") in ("", "0")
-                    and importlib.util.find_spec("numba") is not None)
-    return _enabled
-
-
-def use_numba(enabled: bool) -> bool:
-    """Switch the kernels on or off for this process (tests); returns the previous setting.
-    Switching on without numba installed raises ImportError."""
-    global _enabled
-    previous = numba_enabled()
-    if enabled and importlib.util.find_spec("numba") is None:
-        raise ImportError("numba is not installed: pip install swarmforage[fast]")
-    _enabled = enabled
-    return previous
+KERNEL_SOURCES = ("accel.py", "step.py", "world.py", "neighbours.py", "portable_math.py",
+                  "sense/**/*.py", "act/*.py", "task/*.py", "controllers/*.py")
 
 
 def parallel_enabled() -> bool:
@@ -62,31 +34,46 @@ def use_parallel(enabled: bool) -> None:
     _parallel = enabled
 
 
-def load_numba() -> ModuleType:
-    """numba, with its on-disk cache in a directory keyed by the kernels' sources.
-
-    numba keys a cached function by its own file only: a kernel calling functions of other
-    files (``run_kernel`` calls the camera's, the physics' and the proximity sensors')
-    would keep their old machine code after one of them changed, e.g. after ``git pull``
-    on an editable install, and crash on a changed buffer layout. One directory per
-    version of the kernel sources (under ``NUMBA_CACHE_DIR`` if set, else the user's cache
-    folder) makes every change a fresh compile. Kernel modules get numba from here."""
-    import numba
-    global _cache_dir
-    if _cache_dir is None:
-        base = (Path(numba.config.CACHE_DIR) if numba.config.CACHE_DIR else
-                Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-                / "swarmforage" / "numba")
-        _cache_dir = str(base / kernel_sources_digest(Path(__file__).parent))
-        numba.config.CACHE_DIR = _cache_dir
-    return numba
+def threads() -> int:
+    """numba threads a parallel kernel may use here (1 when threads are forbidden)."""
+    return numba.get_num_threads() if _parallel else 1
 
 
 def kernel_sources_digest(package: Path) -> str:
-    """A short hash of the kernel sources (``KERNEL_SOURCES``) under ``package``."""
+    """A short hash of the package's sources (``KERNEL_SOURCES``) under ``package``."""
     digest = hashlib.sha1()
     for pattern in KERNEL_SOURCES:
-        for path in sorted(package.rglob(pattern)):
+        for path in sorted(package.glob(pattern)):
             digest.update(path.relative_to(package).as_posix().encode())
             digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
+
+
+def _cache_dir() -> str:
+    """numba's cache directory for this version of the sources.
+
+    numba keys a cached function by its own file only: a kernel calling functions of other
+    files (the step calls the camera's, the act stage's, the controllers') would keep their
+    old machine code after one of them changed, e.g. after ``git pull`` on an editable
+    install, and crash on a changed buffer layout. One directory per version of the
+    package's sources (under ``NUMBA_CACHE_DIR`` if set, else the user's cache folder)
+    makes every change a fresh compile."""
+    base = (Path(numba.config.CACHE_DIR) if numba.config.CACHE_DIR else
+            Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+            / "swarmforage" / "numba")
+    return str(base / kernel_sources_digest(Path(__file__).parent))
+
+
+numba.config.CACHE_DIR = _cache_dir()
+
+
+def load_numba():
+    """numba, its cache directory set (kernel modules import numba through here)."""
+    return numba
+
+
+#: The decorator of every compiled function: cached, numpy's error model (a division by
+#: zero gives inf or nan, as the equations' numpy forms did, instead of raising).
+jit = numba.njit(cache=True, error_model="numpy")
+#: The same, for the few kernels with a parallel loop (``numba.prange``).
+jit_parallel = numba.njit(cache=True, error_model="numpy", parallel=True)

@@ -1,11 +1,12 @@
-"""The batched step loop: sense -> decide -> act -> record, for every trial of a batch at once.
+"""The simulation of a batch of trials: reset, step (controller-driven or action-in), run.
 
-One :class:`Simulation` runs ``B`` trials of one scenario round. ``reset(seeds=...)``
-returns to t = 0 and ``step()`` advances one step with the scenario's own controller (it
-takes no action and returns the observation decided on, with no reward: this is not a
-Gymnasium environment); ``sense()`` and ``act(command)`` split a step for code that drives
-the wheels itself. :meth:`Simulation.run` plays a whole trial duration and returns a
-:class:`~swarmforage.results.BatchResult`.
+One :class:`Simulation` runs ``B`` trials of one scenario round. ``reset(seed=...)``
+returns to t = 0 and gives the first observation; ``step()`` advances one step with the
+scenario's own controller and ``step(action)`` with the wheel speeds given, each returning
+the next observation (no reward: the learning interfaces add those); ``truncated`` says
+when the trial's duration is reached. :meth:`Simulation.run` plays a whole trial duration
+and returns a :class:`~swarmforage.results.BatchResult`. The stages and their order are
+``step.py``'s.
 """
 
 from __future__ import annotations
@@ -14,20 +15,19 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from . import epuck
-from .accel import numba_enabled
-from .sense.camera import make_camera
-from .sense.camera.spec import CameraScene
-from .controllers import ControllerContext, Observation, build_controller
+from . import sense
+from .act.physics import make_contacts
+from .controllers import Action, ControllerContext, Observation, build_controller
+from .controllers.compiled import CompiledController
 from .errors import ControllerError
-from .act.physics import collect_disks, make_contacts, motor_response
-from .sense.proximity import read_proximity
 from .recording import Recorder, RecordSpec, scene_meta
 from .results import BatchResult
 from .rng import TrialRandom, trial_seeds
 from .scenario import Scenario
+from .sense.camera import make_camera
+from .step import Stepper, runs_compiled
 from .timing import StageTimer
-from .world import WorldState, initial_state
+from .world import World, WorldState, initial_state
 
 #: Tag that separates the controller's random streams from the world's.
 _CONTROLLER_STREAMS = 0xC0_17_00
@@ -85,137 +85,156 @@ class Simulation:
                  controller_factory: Callable | None = None) -> None:
         self.scenario = scenario
         self.round_number = round_number
-        if seeds is None:
-            seeds = trial_seeds(scenario.run.seed, scenario.seed_name, round_number,
-                                scenario.run.trials)
-        self.seeds = np.asarray(seeds, dtype=np.int64).reshape(-1)
-        self.trial_ids = (np.arange(self.seeds.size) if trial_ids is None
-                          else np.asarray(trial_ids))
         self.record_spec = record
         #: Optional per-stage timer (:class:`~swarmforage.timing.StageTimer`); None: off.
         self.timer: StageTimer | None = None
         self.dt = scenario.physics.dt
         self.camera = make_camera(scenario.camera)
         self._controller_factory = controller_factory
-        self.reset()
+        self.reset(seeds, trial_ids=trial_ids)
 
     # -- stepping -----------------------------------------------------------------------
-    def reset(self, seeds: Sequence[int] | None = None) -> None:
-        """Back to t = 0 (optionally with new seeds): initial poses, no disk collected."""
-        if seeds is not None:
-            self.seeds = np.asarray(seeds, dtype=np.int64).reshape(-1)
-            self.trial_ids = np.arange(self.seeds.size)
-        batch = self.seeds.size
-        self.state: WorldState = initial_state(self.scenario, self.round_number, batch)
-        self.contacts = make_contacts(self.scenario.physics, self.state.poses,
-                                      self.scenario.robots.radius, self.scenario.arena.half)
+    def reset(self, seed: int | Sequence[int] | np.ndarray | None = None, *,
+              trial_ids: Sequence[int] | None = None) -> Observation:
+        """Back to t = 0 and the first observation: initial poses, no disk collected.
+
+        ``seed``: the trials' seeds (one per trial), or one int from which the batch's
+        seeds are derived as a study derives a round's (``rng.trial_seeds``), or None to
+        keep the seeds (at first: the scenario's ``run.seed`` and trials)."""
+        if seed is not None or not hasattr(self, "seeds"):
+            self.seeds = self._seeds(seed)
+            self.trial_ids = (np.arange(self.seeds.size) if trial_ids is None
+                              else np.asarray(trial_ids))
+        sc, batch = self.scenario, self.seeds.size
+        self.state: WorldState = initial_state(sc, self.round_number, batch)
+        #: The rigid-contacts stage (a Python stage), or None: the compiled kinematic one.
+        self.contacts = (make_contacts(sc.physics, self.state.poses, sc.robots.radius,
+                                       sc.arena.half)
+                         if sc.physics.contacts == "rigid" else None)
         self.rng = TrialRandom(self.seeds.astype(np.uint64))
         n = self.state.poses.shape[1]
         context = ControllerContext(batch=batch, robots=n, dt=self.dt,
                                     rng=TrialRandom(self.seeds.astype(np.uint64)
                                                     ^ np.uint64(_CONTROLLER_STREAMS)),
-                                    camera=self.scenario.camera)
+                                    camera=sc.camera, proximity=sc.proximity)
         self.controller = (self._controller_factory(context) if self._controller_factory
-                           else build_controller(self.scenario.controller, context))
-        self._counts = CountSeries(self.state.collected_count, self.state.disks_xy.shape[1])
+                           else build_controller(sc.controller, context))
+        self.counts = CountSeries(self.state.collected_count, self.state.disks_xy.shape[1])
         self.recorder = (Recorder(self.record_spec, batch) if self.record_spec is not None
                          else None)
+        self._stepper = Stepper(self)
+        self._readings = sense.allocate(batch, n, self._stepper.proximity[0].size,
+                                        sc.camera.max_blobs, self.world.wheels)
+        return self.sense()
+
+    def _seeds(self, seed) -> np.ndarray:
+        """The trials' seeds from ``reset``'s ``seed`` (see there)."""
+        sc = self.scenario
+        if seed is None:
+            seed = trial_seeds(sc.run.seed, sc.seed_name, self.round_number, sc.run.trials)
+        elif np.ndim(seed) == 0:
+            trials = (np.size(self.round_number) if np.ndim(self.round_number)
+                      else self.seeds.size if hasattr(self, "seeds") else sc.run.trials)
+            seed = trial_seeds(int(seed), sc.seed_name, self.round_number, trials)
+        return np.asarray(seed, dtype=np.int64).reshape(-1)
 
     @property
     def time(self) -> float:
         return self.state.step * self.dt
 
+    @property
+    def truncated(self) -> bool:
+        """Whether the trials have reached the scenario's duration (``run.duration``)."""
+        return self.state.step >= int(round(self.scenario.run.duration / self.dt))
+
+    @property
+    def world(self) -> World:
+        """The state's arrays as the compiled stages take them."""
+        return self.state.arrays()
+
+    @property
+    def readings(self) -> sense.Readings:
+        """The observation record of the current state (the stages' own arrays)."""
+        wheels = self.state.wheels
+        if self._readings.observation.wheels is not wheels:  # the state was replaced
+            self._readings = self._readings._replace(
+                observation=self._readings.observation._replace(wheels=self.world.wheels))
+        return self._readings
+
+    @property
+    def observation(self) -> Observation:
+        """What every robot senses in the current state (a copy)."""
+        return Observation.of(self.readings.observation, self.time, self.state.step,
+                              self.scenario.proximity.no_detection)
+
     def sense(self) -> Observation:
-        """Every robot's proximity readings and camera blobs in the current state."""
-        sc, s = self.scenario, self.state
-        timer = self.timer
-        proximity = read_proximity(s.poses, sc.proximity, sc.arena.half, sc.robots.radius,
-                                   self.rng, s.step)
-        if timer is not None:
-            timer.lap("sense: proximity")
-        blobs = self.camera.observe(CameraScene(
-            poses=s.poses, disks_xy=s.disks_xy, collected=s.collected,
-            disk_radius=sc.disks.radius, disk_height=sc.disks.height,
-            robot_radius=sc.robots.radius))
-        if timer is not None:
-            timer.lap("sense: camera")
-        return Observation(time=self.time, step=s.step, proximity=proximity,
-                           no_detection=sc.proximity.no_detection, blobs=blobs,
-                           wheels=s.wheels)
+        """Sense the current state again (after changing ``state`` by hand) and return it."""
+        self._stepper.sense(self.timer)
+        return self.observation
 
     def act(self, command: np.ndarray) -> np.ndarray:
-        """Drive the wheels for one step; returns ``(B, D)`` the robot collecting each disk
-        this step (-1 for none). Commands are clamped to the e-puck's +-6.24 rad/s.
-        Runs ``physics_kernel`` when numba is enabled, else ``physics``: the same numbers
-        (rigid contacts: always ``physics`` with ``contacts_rigid``)."""
-        if numba_enabled() and self.scenario.physics.contacts == "kinematic":
-            from .act.physics_kernel import act_on
-            return act_on(self.state, command, self.scenario)
-        sc, s = self.scenario, self.state
-        command = np.clip(command, -epuck.MAX_WHEEL_SPEED, epuck.MAX_WHEEL_SPEED)
-        h = self.dt / sc.physics.substeps
-        for _ in range(sc.physics.substeps):
-            s.wheels = np.clip(motor_response(s.wheels, command, h, sc.physics),
-                               -epuck.MAX_WHEEL_SPEED, epuck.MAX_WHEEL_SPEED)  # ulp safety
-            s.poses = self.contacts.move(s.poses, s.wheels, h)
-        newly = collect_disks(s.poses, s.disks_xy, s.collected_by, sc.disks.collect_radius)
-        hit = newly >= 0
-        s.collected_by = np.where(hit, newly, s.collected_by).astype(np.int32)
-        s.collected_step = np.where(hit, s.step, s.collected_step).astype(np.int32)
-        return newly
+        """Only the act stage: drive the wheels for one step (commands clamped to the
+        e-puck's +-6.24 rad/s), without recording, counting or sensing; returns ``(B, D)``
+        the robot collecting each disk this step (-1 for none)."""
+        return self._stepper.act(command)
 
-    def step(self) -> Observation:
-        """One control step for the whole batch: sense -> decide -> act -> record.
-        Returns the observation the controller decided on."""
+    def step(self, action: np.ndarray | Action | None = None) -> Observation:
+        """One step for the whole batch; returns the next observation.
+
+        ``action``: wheel speeds ``(B, N, 2)`` [rad/s] (or an :class:`Action`, whose states
+        are recorded) to drive instead of the controller; None: the controller decides
+        (compiled controllers in the compiled step, the same numbers)."""
         timer = self.timer
         if timer is not None:
             timer.start()
-        obs = self.sense()
-        action = self.controller.act(obs)
-        expected = self.state.wheels.shape
-        if np.shape(action.wheels) != expected:  # numpy would fail later, deep in physics
-            raise ControllerError(f"controller {self.controller.name!r} returned wheel "
-                                  f"speeds of shape {np.shape(action.wheels)} at t = "
-                                  f"{self.time:g} s: expected (trials, robots, 2) = {expected}")
-        finite = np.isfinite(action.wheels).all(axis=(1, 2))
-        if not finite.all():  # NaN poses would corrupt the cell lists
-            raise ControllerError(f"controller {self.controller.name!r} returned non-finite "
-                                  f"wheel speeds at t = {self.time:g} s: check its "
-                                  "arithmetic (a division by zero?)",
-                                  trial=int(np.argmin(finite)))
+        if action is None and self._compiled_run() and timer is None:
+            self._stepper.advance(1)
+            return self.observation
+        if action is None:
+            action = self.controller.act(self.observation)
+            self._check(action, f"controller {self.controller.name!r} returned", ControllerError)
+        elif not isinstance(action, Action):
+            action = Action(wheels=np.asarray(action, dtype=np.float64),
+                            state=np.zeros(self.state.wheels.shape[:2], np.int8))
+            self._check(action, "step(action) was given", ValueError)
         if timer is not None:
             timer.lap("decide")
-        if self.recorder is not None:
-            self.recorder.add(self.time, self.state.step, self.state.poses, self.state.wheels,
-                              action.state, obs.proximity, obs.blobs)
-        if timer is not None:
-            timer.lap("record")
-        self.state.controller_state = action.state
-        self.act(action.wheels)
-        if timer is not None:
-            timer.lap("act")
-        self.state.step += 1
-        self._counts.extend(self.state.collected_count[:, None])
-        if timer is not None:
-            timer.lap("record")
-        return obs
+        self._stepper.step(action.wheels, np.ascontiguousarray(action.state, np.int8), timer)
+        return self.observation
+
+    def _check(self, action: Action, who: str, error: type) -> None:
+        """Wheel speeds of the batch's shape, all finite (NaN poses would corrupt the cell
+        lists, and numpy would fail later, deep in the act stage)."""
+        expected = self.state.wheels.shape
+        if np.shape(action.wheels) != expected:
+            raise error(f"{who} wheel speeds of shape {np.shape(action.wheels)} at t = "
+                        f"{self.time:g} s: expected (trials, robots, 2) = {expected}")
+        finite = np.isfinite(action.wheels).all(axis=(1, 2))
+        if not finite.all():
+            message = (f"{who} non-finite wheel speeds at t = {self.time:g} s: check its "
+                       "arithmetic (a division by zero?)")
+            if error is ControllerError:
+                raise ControllerError(message, trial=int(np.argmin(finite)))
+            raise error(message)
+
+    def _compiled_run(self) -> bool:
+        """Whether the compiled step can run this batch: a compiled controller and
+        compiled stages only (kinematic contacts, the fast camera)."""
+        return (isinstance(self.controller, CompiledController)
+                and runs_compiled(self.scenario))
 
     # -- whole trials ----------------------------------------------------------------------
     def run(self, duration: float | None = None,
             progress: Callable[[int], None] | None = None) -> BatchResult:
         """Step until ``duration`` [s] (default: the scenario's) and return the results.
         ``progress`` is called with the number of steps just done (for progress bars).
-        With numba, the paper's controller runs many steps per compiled call
-        (``run_kernel``, kinematic contacts only): the numbers :meth:`step` would give,
-        faster."""
+        A compiled controller with compiled stages runs many steps per compiled call."""
         duration = self.scenario.run.duration if duration is None else duration
         steps = int(round(duration / self.dt)) - self.state.step
-        self._counts.reserve(self.state.step + 1 + max(steps, 0))
-        if steps > 0 and numba_enabled():
-            from . import run_kernel
-            if run_kernel.supports(self):
-                run_kernel.advance(self, steps, progress)
-                steps = 0
+        self.counts.reserve(self.state.step + 1 + max(steps, 0))
+        if steps > 0 and self._compiled_run() and self.timer is None:
+            self._stepper.advance(steps, progress)
+            steps = 0
         for _ in range(steps):
             self.step()
             if progress is not None:
@@ -236,7 +255,7 @@ class Simulation:
                    "every": self.recorder.every})
         return BatchResult(
             scenario=self.scenario.name, round_number=self.round_number, seeds=self.seeds,
-            trial_ids=self.trial_ids, dt=self.dt, counts=self._counts.array(),
+            trial_ids=self.trial_ids, dt=self.dt, counts=self.counts.array(),
             disks_xy=s.disks_xy.copy(), collected_by=s.collected_by.copy(),
             collected_step=s.collected_step.copy(), final_poses=s.poses.copy(),
             final_state=s.controller_state.copy(),

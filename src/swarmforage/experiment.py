@@ -33,7 +33,6 @@ from rich.progress import (BarColumn, Progress, TaskProgressColumn, TextColumn,
                            TimeElapsedColumn, TimeRemainingColumn)
 
 from . import __version__
-from .accel import numba_enabled
 from .errors import ConfigError, ControllerError
 from .limits import check_memory
 from .task.metrics import trial_frame
@@ -380,13 +379,12 @@ def rerun(results_dir: str | Path, out: str | Path, **options) -> Results:
 # -- execution ---------------------------------------------------------------------------
 def default_workers(batches: Sequence[Batch]) -> int:
     """Worker processes for ``batches`` when none are asked for: one (this process) when
-    the compiled run kernel runs them all, as it already spreads a batch's trials over
+    the compiled step runs them all, as it already spreads a batch's trials over
     numba's threads (no pool to start, no second copy of the kernels to load); else one
     per core."""
-    if numba_enabled():
-        from .run_kernel import supports_scenario
-        if all(supports_scenario(b.scenario) for b in batches):
-            return 1
+    from .step import runs_compiled
+    if all(runs_compiled(b.scenario) for b in batches):
+        return 1
     return os.cpu_count() or 1
 
 
@@ -442,8 +440,7 @@ def _execute(todo: list[Batch], folder: ResultsDir, workers: int,
 def _warm_up(groups: Sequence[tuple[Batch, ...]]) -> None:
     """One step of each scenario here, before the pool forks: the compiled kernels
     (``accel``) load (or compile) once and every forked worker inherits them."""
-    from .accel import numba_enabled
-    if not numba_enabled() or sys.platform != "linux":
+    if sys.platform != "linux":
         return
     from .engine import Simulation
     for name in dict.fromkeys(g[0].scenario.name for g in groups):

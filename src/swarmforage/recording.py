@@ -18,8 +18,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .accel import jit
 from .atomic import write_atomic
-from .sense.camera.spec import BlobObservation
 from .errors import ConfigError
 from .scenario import MAX_TRIALS
 
@@ -191,9 +191,8 @@ class Recording:
 
 
 class Recorder:
-    """Collects per-step arrays of the chosen trials while a batch runs: one step at a time
-    (:meth:`add`, the step-by-step engine) or in blocks of steps (:meth:`add_block`, the
-    run kernel)."""
+    """Collects per-step arrays of the chosen trials while a batch runs, in blocks of steps
+    (:meth:`add_block`) that the record stage (:func:`record_trial`) fills."""
 
     def __init__(self, spec: RecordSpec, batch: int) -> None:
         self.every = spec.every
@@ -201,21 +200,8 @@ class Recorder:
         self._blocks: dict[str, list[np.ndarray]] = {}
         self._times: list[float] = []
 
-    def add(self, time: float, step: int, poses: np.ndarray, wheels: np.ndarray,
-            state: np.ndarray, proximity: np.ndarray, blobs: BlobObservation) -> None:
-        if step % self.every:
-            return
-        i = self.index
-        frame = {"poses": poses[i], "wheels": wheels[i].astype(np.float32),
-                 "state": state[i], "proximity": proximity[i].astype(np.float32)}
-        for name in BLOB_FIELDS:
-            value = getattr(blobs, name)[i]
-            frame[f"blob_{name}"] = value if value.dtype != np.float64 else value.astype(
-                np.float32)
-        self.add_block([time], {name: value[:, None] for name, value in frame.items()})
-
     def add_block(self, times: Sequence[float], frames: dict[str, np.ndarray]) -> None:
-        """Recorded steps at ``times``: every field of :meth:`add` as ``(R, T, ...)``."""
+        """Recorded steps at ``times``: every field as ``(R, T, ...)``."""
         self._times.extend(times)
         for name, value in frames.items():
             self._blocks.setdefault(name, []).append(value)
@@ -230,3 +216,62 @@ class Recorder:
                          proximity=stack["proximity"],
                          blobs={k[5:]: v for k, v in stack.items() if k.startswith("blob_")},
                          disks_xy=disks_xy[i], collected_step=collected_step[i], meta=meta)
+
+
+# -- the record stage, compiled: the step writes the recorded trials' rows into blocks ------
+
+@jit
+def record_trial(b, step, record, world, obs, blob_floats, state):
+    """Trial ``b``'s step into the record arrays if it is recorded: the state before the
+    step, with the sensing and the decision made from it (see :func:`record_block`)."""
+    slot_of, every, first_recorded = record[0], record[1], record[2]
+    r = slot_of[b]
+    if r < 0 or step % every != 0:
+        return
+    t = (step - first_recorded) // every
+    r_poses, r_wheels, r_state, r_prox, r_valid, r_floats, r_colour, r_source = record[3:]
+    poses, wheels, prox = world.poses, world.wheels, obs.proximity
+    for i in range(poses.shape[1]):
+        for c in range(3):
+            r_poses[r, t, i, c] = poses[b, i, c]
+        r_wheels[r, t, i, 0], r_wheels[r, t, i, 1] = wheels[b, i, 0], wheels[b, i, 1]
+        r_state[r, t, i] = state[b, i]
+        for c in range(prox.shape[2]):
+            r_prox[r, t, i, c] = prox[b, i, c]
+        for k in range(obs.blob_valid.shape[2]):
+            r_valid[r, t, i, k] = obs.blob_valid[b, i, k]
+            for f in range(blob_floats.shape[0]):
+                r_floats[f, r, t, i, k] = blob_floats[f, b, i, k]
+            r_colour[r, t, i, k] = obs.blob_colour[b, i, k]
+            r_source[r, t, i, k] = obs.blob_source[b, i, k]
+
+
+def record_block(recorder: Recorder | None, batch: int, first: int, steps: int,
+                 slots: tuple[int, int]) -> tuple[tuple, list[int]]:
+    """:func:`record_trial`'s arrays for steps ``first .. first + steps - 1`` and the steps
+    they will hold (empty arrays when nothing is recorded); ``slots``: (robots, blobs)."""
+    slot_of = np.full(batch, -1, np.int64)
+    every = 1 if recorder is None else recorder.every
+    start = -(-first // every) * every
+    steps_kept = list(range(start, first + steps, every)) if recorder is not None else []
+    rows = 0
+    if recorder is not None:
+        rows = recorder.index.size
+        slot_of[recorder.index] = np.arange(rows)
+    shape = (rows, len(steps_kept), slots[0])
+    record = (slot_of, every, start, np.empty((*shape, 3)), np.empty((*shape, 2), np.float32),
+              np.empty(shape, np.int8), np.empty((*shape, 8), np.float32),
+              np.empty((*shape, slots[1]), np.bool_),
+              np.empty((6, *shape, slots[1]), np.float32),
+              np.empty((*shape, slots[1]), np.int8), np.empty((*shape, slots[1]), np.int32))
+    return record, steps_kept
+
+
+def recorded_frames(record: tuple) -> dict[str, np.ndarray]:
+    """The record arrays under :class:`Recorder`'s field names."""
+    poses, wheels, state, prox, valid, floats, colour, source = record[3:]
+    frames = {"poses": poses, "wheels": wheels, "state": state, "proximity": prox,
+              "blob_valid": valid, "blob_colour": colour, "blob_source": source}
+    for f, name in enumerate(("size", "orientation", "x", "y", "width", "height")):
+        frames[f"blob_{name}"] = floats[f]
+    return frames

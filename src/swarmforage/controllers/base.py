@@ -9,23 +9,29 @@ an :class:`Observation` to an :class:`Action`. Writing a new one takes one short
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
 
+from .. import sense
 from ..sense.camera.spec import BlobObservation, CameraSpec
 from ..rng import TrialRandom
+from ..scenario import ProximitySpec
 
 
 @dataclass(frozen=True)
 class Observation:
-    """What every robot senses at one step (on-board sensors only).
+    """What every robot senses at one step (on-board sensors only), for vectorised
+    controllers: arrays over the whole batch.
 
     - ``time`` [s] simulation time at the start of the step; ``step`` its index
     - ``proximity``: ``(B, N, 8)`` readings [m] (``no_detection`` when nothing is seen)
     - ``blobs``: the camera's blobs, ``(B, N, K)`` arrays
     - ``wheels``: ``(B, N, 2)`` current wheel speeds [rad/s] (left, right), proprioception
+
+    :attr:`record` is the same as the compiled stages' record
+    (:class:`swarmforage.sense.Observation`, one field per sensor).
     """
 
     time: float
@@ -34,6 +40,30 @@ class Observation:
     no_detection: float
     blobs: BlobObservation
     wheels: np.ndarray
+    _record: sense.Observation | None = field(default=None, repr=False, compare=False)
+
+    @classmethod
+    def of(cls, record: sense.Observation, time: float, step: int, no_detection: float
+           ) -> "Observation":
+        """A copy of ``record`` (the stages reuse theirs) as an observation."""
+        record = record.copy()
+        return cls(time=time, step=step, proximity=record.proximity,
+                   no_detection=no_detection, blobs=record.blobs(), wheels=record.wheels,
+                   _record=record)
+
+    @property
+    def record(self) -> sense.Observation:
+        """The observation as the compiled stages' record (made from the fields when the
+        observation was built by hand)."""
+        if self._record is not None:
+            return self._record
+        b = self.blobs
+        c = np.ascontiguousarray
+        return sense.Observation(
+            c(self.proximity, np.float64), c(b.valid, np.bool_), c(b.size, np.float64),
+            c(b.orientation, np.float64), c(b.x, np.float64), c(b.y, np.float64),
+            c(b.width, np.float64), c(b.height, np.float64), c(b.colour, np.int8),
+            c(b.source, np.int32), c(b.count, np.int32), c(self.wheels, np.float64))
 
 
 @dataclass(frozen=True)
@@ -55,6 +85,8 @@ class ControllerContext:
     dt: float
     rng: TrialRandom
     camera: CameraSpec = CameraSpec()
+    #: The robots' proximity sensors (their no-detection reading, for controllers).
+    proximity: ProximitySpec = ProximitySpec()
 
 
 class Controller(ABC):

@@ -34,16 +34,17 @@ away from an obstacle on the left. With no blob seen, alpha_C is atan((0 - 0.5)/
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from .. import epuck
-from ..accel import numba_enabled
-from ..sense.camera.spec import COLOUR_GREEN, BlobObservation
-from ..portable_math import arctan
+from ..accel import jit
+from ..portable_math import atan
+from ..sense.camera.spec import COLOUR_GREEN
 from ..schema import option
 from . import register
-from .base import Action, Controller, Observation
+from .compiled import CompiledController, choice3
 
 FORAGING, REBOUND, AGGREGATION, RANDOM = 1, 2, 3, 4
 
@@ -56,6 +57,7 @@ _AVOIDER_WEIGHTS = _ALPHA0 * np.array([-3.0, -2.0, -1.0, 1.0, 2.0, 3.0])  # line
 #: No-blob placeholder angle: atan((0 - 0.5) / (0 - 0)) (appendix lines 76-81, 155).
 _NO_BLOB_ALPHA = -np.pi / 2
 _VARIANT = ("paper", "code")
+_atan = jit(atan)
 
 
 @dataclass(frozen=True)
@@ -84,135 +86,107 @@ class MarconiOptions:
                                        "right); paper: eq. 2 as printed")
 
 
-def rebound_angle(distances: np.ndarray, weights: np.ndarray) -> np.ndarray:
-    """Eq. 3: ``sum(alpha_i D_i) / sum(D_i)`` over sensors 1..6. ``distances``: ``(..., 6)``."""
-    return (distances * weights).sum(axis=-1) / distances.sum(axis=-1)
+class MarconiParams(NamedTuple):
+    """The options as the compiled decision reads them (each as its option, or as noted)."""
+
+    switch_time: float      # [s]
+    stop_threshold: float   # [m]
+    max_speed: float        # [m/s]
+    random_turn: float      # eq. 5's gain times the no-blob angle [rad]
+    no_detection: float     # the proximity sensors' no-detection reading [m]
+    rebound_aggregating: bool  # aggregation_rebound == "paper"
+    memory_this_step: bool  # epuck_memory == "paper"
+    sample_period: float    # [s]
+    left_gets_plus: bool    # wheel_equations == "code"
+    avoider: np.ndarray     # eq. 3's weights alpha_i while foraging (line 133)
+    follower: np.ndarray    # ... and after the switch (lines 132-136: the negated ones)
 
 
-def search_angle(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Eq. 4: ``atan((x - x0) / (y - y0))`` with p0 = (0.5, 0) (appendix line 75), by
-    ``portable_math.arctan``: the same bits on every CPU and in the compiled kernel."""
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return arctan((x - 0.5) / (y - 0.0))
+@jit
+def _biggest(obs, b, i, epucks):
+    """The first largest blob of robot (b, i) of the kind asked (appendix ``bigBlob``,
+    lines 45-53): e-puck blobs (orientation != 0, line 105) or green ones: (found, x, y)."""
+    best, best_size, found = 0, -np.inf, False
+    for k in range(obs.blob_valid.shape[2]):
+        ok = obs.blob_valid[b, i, k] and (obs.blob_orientation[b, i, k] != 0 if epucks
+                                          else obs.blob_colour[b, i, k] == COLOUR_GREEN)
+        if ok:
+            found = True
+            if obs.blob_size[b, i, k] > best_size:
+                best, best_size = k, obs.blob_size[b, i, k]
+    return found, obs.blob_x[b, i, best], obs.blob_y[b, i, best]
 
 
-def biggest(blobs: BlobObservation, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray,
-                                                                  np.ndarray]:
-    """The biggest blob among ``mask`` ``(B, N, K)``: (found, x, y), each ``(B, N)``
-    (appendix ``bigBlob``, lines 45-53)."""
-    size = np.where(mask, blobs.size, -np.inf)
-    k = size.argmax(axis=-1)[..., None]
-    found = mask.any(axis=-1)
-    x = np.take_along_axis(blobs.x, k, axis=-1)[..., 0]
-    y = np.take_along_axis(blobs.y, k, axis=-1)[..., 0]
-    return found, x, y
+@jit
+def decide(p, obs, b, i, step, time, memory, key, command):
+    """Table I for robot (b, i): eq. 3's sums in order, the states, eq. 4 (by
+    ``portable_math.atan``, the same bits on every CPU) and eq. 2 with the e-puck's clamp.
+    ``memory[b, i, 0]`` is the appendix's ``flagEPuck`` (1 once an e-puck was seen)."""
+    foraging = time <= p.switch_time  # Behaviour state (lines 127-129)
+    weights = p.avoider if foraging else p.follower
+    num, den, obstacle = 0.0, 0.0, False
+    for s in range(_N_REBOUND):
+        d = obs.proximity[b, i, s]
+        num = d * weights[s] if s == 0 else num + d * weights[s]
+        den = d if s == 0 else den + d
+        obstacle = obstacle or d != p.no_detection  # lines 190-194
+    alpha_r = num / den
+    front = False
+    for s in range(1, 5):  # lines 175, 184
+        front = front or obs.proximity[b, i, s] < p.stop_threshold
+    vx = 0.0 if front else p.max_speed
+    random_alpha = p.random_turn * choice3(key, _W_STREAM, step, i)
+    seen, ex, ey = _biggest(obs, b, i, True)
+    if seen:
+        memory[b, i, 0] = 1.0  # flagEPuck is set during foraging too (line 109)
+    if foraging:
+        if front and alpha_r == 0:  # symmetric obstacle ahead: alpha_R = pi * w (line 178)
+            alpha_r = np.pi * choice3(key, _FRONT_STREAM, step, i)
+        green, gx, gy = _biggest(obs, b, i, False)
+        if obstacle:
+            state, alpha = REBOUND, alpha_r
+        elif green:
+            state, alpha = FORAGING, _atan((gx - 0.5) / (gy - 0.0))
+        else:
+            state, alpha = RANDOM, random_alpha
+    else:
+        lost = random_alpha if p.memory_this_step or memory[b, i, 0] > 0 else 0.0
+        if obstacle and p.rebound_aggregating:
+            state, alpha = REBOUND, alpha_r
+        elif seen:
+            state, alpha = AGGREGATION, _atan((ex - 0.5) / (ey - 0.0))
+        else:
+            state, alpha = RANDOM, lost
+    omega = alpha / p.sample_period  # omega = alpha_n / T (section II-A)
+    plus = (2.0 * vx + omega * epuck.WHEEL_DISTANCE) / (2.0 * epuck.WHEEL_RADIUS)
+    minus = (2.0 * vx - omega * epuck.WHEEL_DISTANCE) / (2.0 * epuck.WHEEL_RADIUS)
+    left, right = (plus, minus) if p.left_gets_plus else (minus, plus)
+    limit = epuck.MAX_WHEEL_SPEED
+    command[b, i, 0] = min(max(left, -limit), limit)
+    command[b, i, 1] = min(max(right, -limit), limit)
+    return state
 
 
 @register
-class Marconi2019(Controller):
+class Marconi2019(CompiledController):
     """Loma Marconi (2019): Rebound avoider/follower + blob/e-puck search + random moves;
     foraging until 60 s, random aggregation after."""
 
     name = "marconi2019"
     Options = MarconiOptions
+    Params = MarconiParams
+    decide = decide
     state_names = ("B", "F", "R", "A", "Ra")
+    memory_size = 1
 
-    def __init__(self, options: MarconiOptions, context) -> None:
-        super().__init__(options, context)
-        self.epuck_flag = np.zeros((context.batch, context.robots), dtype=bool)
-        #: ``marconi_kernel``'s option arrays, per (foraging, no-detection reading).
-        self._options_table: dict[tuple[bool, float], np.ndarray] = {}
-
-    def act(self, obs: Observation) -> Action:
-        """Table I for every robot; the compiled kernels (``marconi_kernel``) when numba
-        is enabled, else numpy: the same numbers."""
-        if numba_enabled():
-            return self._act_compiled(obs)
+    def make_params(self) -> MarconiParams:
         o = self.options
-        rng, step = self.context.rng, obs.step
-        per_trial = obs.proximity.shape[1:2]  # random draws are (B, *per_trial)
-        foraging = obs.time <= o.switch_time  # Behaviour state (lines 127-129)
-        sensors = obs.proximity[..., :_N_REBOUND]
-        weights = _AVOIDER_WEIGHTS if foraging else -_AVOIDER_WEIGHTS  # lines 132-136
-        alpha_r = rebound_angle(sensors, weights)
-        obstacle = (sensors != obs.no_detection).any(axis=-1)  # lines 190-194
-        front = (obs.proximity[..., 1:5] < o.stop_threshold).any(axis=-1)  # lines 175, 184
-        vx = np.where(front, 0.0, o.max_speed)
-        w = rng.choice3(_W_STREAM, step, per_trial)
-        gain = 1.0 if o.random_turn == "paper" else 2.0
-        random_alpha = gain * _NO_BLOB_ALPHA * w
-
-        epuck_blobs = obs.blobs.valid & (obs.blobs.orientation != 0)  # line 105
-        seen_epuck, ex, ey = biggest(obs.blobs, epuck_blobs)
-        self.epuck_flag |= seen_epuck  # flagEPuck is set during foraging too (line 109)
-
-        if foraging:
-            # Symmetric obstacle ahead: alpha_R = pi * w (line 178), avoider only.
-            front_fix = front & (alpha_r == 0)
-            alpha_r = np.where(front_fix, np.pi * rng.choice3(_FRONT_STREAM, step, per_trial),
-                               alpha_r)
-            green, gx, gy = biggest(obs.blobs, obs.blobs.valid &
-                                    (obs.blobs.colour == COLOUR_GREEN))
-            state = np.where(obstacle, REBOUND, np.where(green, FORAGING, RANDOM))
-            alpha = np.where(obstacle, alpha_r,
-                             np.where(green, search_angle(gx, gy), random_alpha))
-        else:
-            if o.epuck_memory == "paper":
-                lost = random_alpha
-            else:
-                lost = np.where(self.epuck_flag, random_alpha, 0.0)
-            state = np.where(seen_epuck, AGGREGATION, RANDOM)
-            alpha = np.where(seen_epuck, search_angle(ex, ey), lost)
-            if o.aggregation_rebound == "paper":
-                state = np.where(obstacle, REBOUND, state)
-                alpha = np.where(obstacle, alpha_r, alpha)
-        omega = alpha / o.sample_period  # omega = alpha_n / T (section II-A)
-        wheels = epuck.wheel_speeds(vx, omega, left_gets_plus=o.wheel_equations == "code")
-        return Action(wheels=wheels, state=state.astype(np.int8))
-
-    def _act_compiled(self, obs: Observation) -> Action:
-        from . import marconi_kernel as mk
-        foraging = obs.time <= self.options.switch_time
-        shape = obs.proximity.shape[:2]
-        state, wheels = np.empty(shape, dtype=np.int8), np.empty((*shape, 2))
-        b = obs.blobs
-        mk.decide(obs.proximity, b.valid, b.size, b.orientation, b.x, b.y, b.colour,
-                  _AVOIDER_WEIGHTS if foraging else -_AVOIDER_WEIGHTS,
-                  self.context.rng.keys, obs.step, _W_STREAM, _FRONT_STREAM,
-                  self.kernel_options(foraging, obs.no_detection), self.epuck_flag, state,
-                  wheels)
-        return Action(wheels=wheels, state=state)
-
-    def kernel_options(self, foraging: bool, no_detection: float) -> np.ndarray:
-        """``marconi_kernel``'s option array (cached per phase and no-detection reading)."""
-        key = (foraging, no_detection)
-        if key not in self._options_table:
-            self._options_table[key] = self._kernel_options(*key)
-        return self._options_table[key]
-
-    def run_kernel_inputs(self, no_detection: float) -> tuple:
-        """What ``run_kernel`` needs to decide for this controller inside its loop: the
-        trials' random keys, the e-puck memory (updated in place), the switch time, the
-        option arrays and eq. 3's weights of both phases (foraging first), the streams."""
-        phases = np.stack([self.kernel_options(True, no_detection),
-                           self.kernel_options(False, no_detection)])
-        weights = np.stack([_AVOIDER_WEIGHTS, -_AVOIDER_WEIGHTS])
-        return (self.context.rng.keys, self.epuck_flag, self.options.switch_time, phases,
-                weights, _W_STREAM, _FRONT_STREAM)
-
-    def _kernel_options(self, foraging: bool, no_detection: float) -> np.ndarray:
-        """``marconi_kernel``'s option array (``O_*``), each value as the numpy path has it."""
-        from . import marconi_kernel as mk
-        o = self.options
-        opt = np.zeros(mk.N_OPTIONS)
-        opt[mk.O_FORAGING], opt[mk.O_STOP], opt[mk.O_SPEED] = (foraging, o.stop_threshold,
-                                                               o.max_speed)
-        opt[mk.O_RANDOM] = (1.0 if o.random_turn == "paper" else 2.0) * _NO_BLOB_ALPHA
-        opt[mk.O_NO_DETECTION] = no_detection
-        opt[mk.O_AGG_REBOUND] = o.aggregation_rebound == "paper"
-        opt[mk.O_MEMORY_PAPER] = o.epuck_memory == "paper"
-        opt[mk.O_PERIOD] = o.sample_period
-        opt[mk.O_WHEEL_L], opt[mk.O_WHEEL_R] = epuck.WHEEL_DISTANCE, epuck.WHEEL_RADIUS
-        opt[mk.O_LIMIT] = epuck.MAX_WHEEL_SPEED
-        opt[mk.O_LEFT_PLUS] = o.wheel_equations == "code"
-        return opt
+        return MarconiParams(
+            switch_time=o.switch_time, stop_threshold=o.stop_threshold,
+            max_speed=o.max_speed,
+            random_turn=(1.0 if o.random_turn == "paper" else 2.0) * _NO_BLOB_ALPHA,
+            no_detection=self.context.proximity.no_detection,
+            rebound_aggregating=o.aggregation_rebound == "paper",
+            memory_this_step=o.epuck_memory == "paper", sample_period=o.sample_period,
+            left_gets_plus=o.wheel_equations == "code", avoider=_AVOIDER_WEIGHTS,
+            follower=-_AVOIDER_WEIGHTS)

@@ -12,7 +12,6 @@ import functools
 
 import numpy as np
 
-from ..accel import numba_enabled
 from ..angles import wrap_angle
 from ..neighbours import pairs_within
 from ..rng import TrialRandom
@@ -95,7 +94,7 @@ def read_proximity(poses: np.ndarray, spec: ProximitySpec, arena_half: float,
     Runs ``proximity_kernel`` when numba is enabled, else numpy: the same numbers.
     """
     batch, robots, _ = poses.shape
-    if numba_enabled():
+    if True:
         noisy = spec.noise_std > 0 and rng is not None
         noise = sensor_noise(spec, rng, step, robots) if noisy else _NO_NOISE
         return _read_compiled(np.ascontiguousarray(poses, dtype=np.float64),

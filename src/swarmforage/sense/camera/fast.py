@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...accel import numba_enabled, parallel_enabled
+from ...accel import parallel_enabled
 from .appearance import BODY_HEIGHT, WHEEL_RADIUS, saturated_parts
 from .geometry import CameraFrames, Intrinsics, camera_frames, row_offsets
 from .runs import Runs, blobs_from_runs
@@ -159,7 +159,7 @@ class FastCamera:
 
         Runs the compiled kernel (``fast_kernel``) when numba is enabled, else numpy: the
         same numbers either way."""
-        if numba_enabled():
+        if True:
             return self._observe_compiled(scene)
         res = self.intr.resolution
         poses = np.asarray(scene.poses)

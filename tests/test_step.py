@@ -1,52 +1,51 @@
-"""The run kernel (many steps per compiled call) gives exactly what step-by-step runs give.
+"""One step order, two loops: the compiled many-steps loop gives exactly what the Python
+step gives, and ``step(action)`` with the controller's own action is the controller-driven
+step.
 
-``Simulation.run`` hands the paper's controller to ``run_kernel``; these tests run the
-same trials through ``Simulation.step`` (the per-step kernels) and compare every array of
-the results bit for bit, across the options the kernel reads.
+``Simulation.run`` takes many steps per compiled call for a compiled controller
+(``step.run_trial``); these tests drive the same trials one ``step(action)`` at a time
+with the controller's decision (``step.Stepper.step``, every stage over the batch) and
+compare every array of the results bit for bit, across the options the kernels read.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from swarmforage import Simulation, accel, load_scenario
+from swarmforage import Simulation, accel, load_scenario, step
 from swarmforage.checks import same_results
 from swarmforage.recording import RecordSpec
 from swarmforage.scenario import PhysicsSpec, ProximitySpec, scenario_from_dict
 from swarmforage.timing import StageTimer
 
-from conftest import require_numba, skip_or_fail
-
-require_numba()
-from swarmforage import run_kernel  # after the skip: it needs numba
+from conftest import skip_or_fail
 
 
-@pytest.fixture(autouse=True)
-def _numba_on():
-    previous = accel.use_numba(True)
-    yield
-    accel.use_numba(previous)
+def by_actions(scenario, rounds, seeds, duration, record=None):
+    """The trials driven one ``step(action)`` at a time with the controller's actions."""
+    sim = Simulation(scenario, rounds, seeds, record=record)
+    for _ in range(round(duration / scenario.physics.dt)):
+        sim.step(sim.controller.act(sim.observation))
+    return sim.result()
 
 
-def stepwise_and_compiled(scenario, rounds, seeds, duration, monkeypatch):
-    """The same trials run by ``Simulation.step`` and by the run kernel."""
-    with monkeypatch.context() as patch:
-        patch.setattr(run_kernel, "supports", lambda sim: False)
-        stepwise = Simulation(scenario, rounds, seeds).run(duration)
-    sim = Simulation(scenario, rounds, seeds)
-    assert run_kernel.supports(sim)
+def stepwise_and_compiled(scenario, rounds, seeds, duration, record=None):
+    """The same trials by actions and by the compiled loop."""
+    stepwise = by_actions(scenario, rounds, seeds, duration, record)
+    sim = Simulation(scenario, rounds, seeds, record=record)
     steps = []
     compiled = sim.run(duration, progress=steps.append)
     assert sum(steps) == round(duration / scenario.physics.dt)
     return stepwise, compiled
 
 
-def test_paper_scene_across_the_switch_to_aggregation(monkeypatch):
+def test_paper_scene_across_the_switch_to_aggregation():
     scenario = load_scenario("paper-5robots")
-    ref, got = stepwise_and_compiled(scenario, [1, 3, 4], [11, 12, 13], 64.0, monkeypatch)
+    ref, got = stepwise_and_compiled(scenario, [1, 3, 4], [11, 12, 13], 64.0)
     assert same_results(ref, got) == []
     assert set(np.unique(got.final_state)) <= {2, 3, 4}  # aggregating by then
     assert got.counts[:, -1].min() > 5
@@ -60,18 +59,18 @@ def test_noise_motor_lag_and_controller_variants(monkeypatch):
         physics=PhysicsSpec(motor="lag", substeps=2),
         proximity=ProximitySpec(noise_std=0.003),
         controller=type(base.controller)("marconi2019", options))
-    monkeypatch.setattr(run_kernel, "NOISE_FLOATS", 2 * 5 * 8 * 7)  # calls of 7 steps
-    ref, got = stepwise_and_compiled(scenario, 2, [5, 6], 6.0, monkeypatch)
+    monkeypatch.setattr(step, "NOISE_FLOATS", 2 * 5 * 8 * 7)  # calls of 7 steps
+    ref, got = stepwise_and_compiled(scenario, 2, [5, 6], 6.0)
     assert same_results(ref, got) == []
 
 
-def test_crowd_uses_cell_lists_and_camera_grids(monkeypatch):
+def test_crowd_uses_cell_lists_and_camera_grids():
     """150 robots and 300 disks: cell lists in proximity and contacts, grids in the camera."""
     scenario = scenario_from_dict({
         "name": "crowd", "arena": {"side": 3.0},
         "disks": {"count": 300, "seed": 2, "radius": 0.03},
         "robots": {"count": 150, "seed": 3, "random_rounds": 1}})
-    ref, got = stepwise_and_compiled(scenario, 1, [1, 2], 2.0, monkeypatch)
+    ref, got = stepwise_and_compiled(scenario, 1, [1, 2], 2.0)
     assert same_results(ref, got) == []
     assert got.counts[:, -1].min() > 0
 
@@ -83,13 +82,13 @@ def test_one_large_trial_with_its_robots_on_threads(monkeypatch):
         skip_or_fail("needs two numba threads (NUMBA_NUM_THREADS >= 2)")
     from swarmforage.sense.camera import driver
     monkeypatch.setattr(driver, "PARALLEL_VIEWS", 100)
-    assert run_kernel._pick_loop(1, 150).func is run_kernel.run_robots_parallel
+    assert step._pick_loop(1, 150).func is step.run_robots_parallel
     scenario = scenario_from_dict({
         "name": "crowd", "arena": {"side": 3.0},
         "disks": {"count": 300, "seed": 2, "radius": 0.03},
         "robots": {"count": 150, "seed": 3, "random_rounds": 1},
         "proximity": {"noise_std": 0.002}})
-    ref, got = stepwise_and_compiled(scenario, 1, [4], 2.0, monkeypatch)
+    ref, got = stepwise_and_compiled(scenario, 1, [4], 2.0)
     assert same_results(ref, got) == []
 
 
@@ -111,13 +110,8 @@ def test_recordings_are_the_step_paths(monkeypatch):
     """Recorded trials and steps (every 3rd, chunks not multiples of 3), field by field."""
     scenario = load_scenario("paper-5robots")
     spec = RecordSpec(trials=(0, 2), every=3)
-    monkeypatch.setattr(run_kernel, "CHUNK_STEPS", 50)
-    with monkeypatch.context() as patch:
-        patch.setattr(run_kernel, "supports", lambda sim: False)
-        ref = Simulation(scenario, 1, [1, 2, 3], record=spec).run(12.0)
-    sim = Simulation(scenario, 1, [1, 2, 3], record=spec)
-    assert run_kernel.supports(sim)
-    got = sim.run(12.0)
+    monkeypatch.setattr(step, "CHUNK_STEPS", 50)
+    ref, got = stepwise_and_compiled(scenario, 1, [1, 2, 3], 12.0, record=spec)
     assert same_results(ref, got) == []
     a, b = ref.recording, got.recording
     assert np.array_equal(a.times, b.times) and a.times.size == 80
@@ -130,27 +124,49 @@ def test_recordings_are_the_step_paths(monkeypatch):
     assert a.meta == b.meta and b.blobs["valid"].any()
 
 
-def test_what_the_kernel_does_not_run_takes_the_step_path():
+def test_controller_driven_step_is_the_compiled_step_and_the_timed_one():
+    """``step()`` of a compiled controller runs the compiled loop one step at a time; with a
+    stage timer every stage runs from Python: the same bits either way."""
     scenario = load_scenario("paper-5robots")
-    timed = Simulation(scenario, 1, [1])
+    plain, timed = Simulation(scenario, 2, [7, 8]), Simulation(scenario, 2, [7, 8])
     timed.timer = StageTimer()
-    assert not run_kernel.supports(timed)
+    for _ in range(30):
+        a, b = plain.step(), timed.step()
+    assert np.array_equal(a.proximity, b.proximity)
+    assert same_results(plain.result(), timed.result()) == []
+    assert all(seconds > 0 for seconds in timed.timer.per_step().values())
+
+
+def test_what_is_not_compiled_takes_the_python_step():
+    scenario = load_scenario("paper-5robots")
+    assert step.runs_compiled(scenario)
     other = scenario.replace(controller=type(scenario.controller)("braitenberg", {}))
-    assert not run_kernel.supports(Simulation(other, 1, [1]))
+    assert not step.runs_compiled(other)
+    assert not step.runs_compiled(scenario.replace(physics=PhysicsSpec(contacts="rigid")))
+
+
+def test_truncated_at_the_trials_duration():
+    base = load_scenario("paper-1robot")
+    scenario = base.replace(run=dataclasses.replace(base.run, duration=0.2))
+    sim = Simulation(scenario, 1, [1])
+    seen = []
+    while not sim.truncated:
+        seen.append(sim.step().proximity.copy())
+    assert len(seen) == 4 and sim.time == pytest.approx(0.2)
 
 
 def test_kernel_cache_is_keyed_by_every_kernel_source(tmp_path):
     """A change to any kernel file (not only the caller's) gives a new cache directory."""
     from swarmforage.accel import kernel_sources_digest
-    (tmp_path / "camera").mkdir()
-    (tmp_path / "camera" / "fast_kernel.py").write_text("A = 1\n")
-    (tmp_path / "run_kernel.py").write_text("B = 1\n")
+    (tmp_path / "sense" / "camera").mkdir(parents=True)
+    (tmp_path / "sense" / "camera" / "segments.py").write_text("A = 1\n")
+    (tmp_path / "step.py").write_text("B = 1\n")
     (tmp_path / "cli.py").write_text("C = 1\n")
     first = kernel_sources_digest(tmp_path)
     (tmp_path / "cli.py").write_text("C = 2\n")
     assert kernel_sources_digest(tmp_path) == first
-    (tmp_path / "camera" / "fast_kernel.py").write_text("A = 2\n")
+    (tmp_path / "sense" / "camera" / "segments.py").write_text("A = 2\n")
     assert kernel_sources_digest(tmp_path) != first
     import numba
-    package = Path(run_kernel.__file__).parent
+    package = Path(step.__file__).parent
     assert numba.config.CACHE_DIR.endswith(kernel_sources_digest(package))

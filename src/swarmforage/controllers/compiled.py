@@ -1,0 +1,143 @@
+"""Compiled controllers: one robot's decision as a numba function, run inside the
+many-steps kernel.
+
+A compiled controller is a :class:`CompiledController` subclass naming two things:
+
+- ``Params``: a ``typing.NamedTuple`` of its constants (floats, ints, bools or arrays; no
+  nested tuples), made from its options by :meth:`CompiledController.params`;
+- ``decide``: a ``numba.njit`` function
+  ``decide(params, obs, b, i, step, time, memory, key, command) -> int`` that reads robot
+  ``i`` of trial ``b`` from ``obs`` (the batch's :class:`~swarmforage.sense.Observation`
+  record), may read and write its own ``memory[b, i]`` (``memory_size`` floats, zero at
+  the start), writes its wheel commands [rad/s] into ``command[b, i, 0:2]`` and returns its
+  state (an index into ``state_names``). ``key`` is the trial's random key for
+  :func:`uniform` / :func:`choice3` / :func:`normal`.
+
+The step calls :func:`decide`, which dispatches on the type of ``params`` to the
+controller's own function at compile time (``numba.extending.overload``): the kernels are
+compiled, and cached on disk, once per controller, with no function passed at run time.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, ClassVar, NamedTuple
+
+import numpy as np
+from numba import types
+from numba.extending import overload
+
+from ..accel import jit
+from .base import Action, Controller, ControllerContext, Observation
+
+#: ``Params`` class -> the controller's decide function (filled by subclassing).
+_DECIDE: dict[type, Any] = {}
+
+
+def decide(params, obs, b, i, step, time, memory, key, command):
+    """Robot ``i`` of trial ``b`` decides (compiled code only: see the module docstring)."""
+    raise TypeError("controllers.compiled.decide runs inside compiled kernels only")
+
+
+@overload(decide, jit_options={"cache": True, "error_model": "numpy"})
+def _decide_for(params, obs, b, i, step, time, memory, key, command):
+    cls = getattr(params, "instance_class", None) if isinstance(params, types.BaseNamedTuple) \
+        else None
+    impl = _DECIDE.get(cls)
+    if impl is None:
+        return None
+
+    def call(params, obs, b, i, step, time, memory, key, command):
+        return impl(params, obs, b, i, step, time, memory, key, command)
+    return call
+
+
+class CompiledController(Controller):
+    """A controller whose decision is compiled per robot (see the module docstring).
+
+    Its :meth:`act` (the vectorised face, for code that calls controllers directly) runs
+    the same compiled decision over the batch, so both faces give the same bits."""
+
+    Params: ClassVar[type]
+    decide: ClassVar[Any]
+    #: Floats of per-robot memory (``memory[b, i, :]``), kept between steps.
+    memory_size: ClassVar[int] = 0
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "Params" in cls.__dict__ or "decide" in cls.__dict__:
+            if not (isinstance(cls.__dict__.get("Params"), type)
+                    and issubclass(cls.Params, tuple) and hasattr(cls.Params, "_fields")):
+                raise TypeError(f"{cls.__name__}.Params must be a typing.NamedTuple class")
+            _DECIDE[cls.Params] = cls.decide
+
+    def __init__(self, options: Any, context: ControllerContext) -> None:
+        super().__init__(options, context)
+        self.memory = np.zeros((context.batch, context.robots, self.memory_size))
+        self._params: NamedTuple | None = None
+
+    def params(self) -> NamedTuple:
+        """The ``Params`` record of this controller's options (made once)."""
+        if self._params is None:
+            self._params = self.make_params()
+        return self._params
+
+    def make_params(self) -> NamedTuple:
+        """``Params`` from ``self.options``: override when they are not the same fields."""
+        return self.Params(**{name: getattr(self.options, name) for name in self.Params._fields})
+
+    def act(self, obs: Observation) -> Action:
+        """Every robot's decision on ``obs`` (``obs.record``), by the compiled function."""
+        record = obs.record
+        shape = record.proximity.shape[:2]
+        state, wheels = np.zeros(shape, np.int8), np.zeros((*shape, 2))
+        decide_batch(self.params(), record, obs.step, obs.time, self.memory,
+                     self.context.rng.keys, wheels, state)
+        return Action(wheels=wheels, state=state)
+
+
+@jit
+def decide_batch(params, obs, step, time, memory, keys, command, state):
+    """:func:`decide` for every robot of every trial."""
+    for b in range(command.shape[0]):
+        for i in range(command.shape[1]):
+            state[b, i] = decide(params, obs, b, i, step, time, memory, keys[b], command)
+
+
+# -- random draws: rng.TrialRandom's numbers, one at a time, for compiled decisions ------
+
+_GAMMA = np.uint64(0x9E3779B97F4A7C15)
+_M1 = np.uint64(0xBF58476D1CE4E5B9)
+_M2 = np.uint64(0x94D049BB133111EB)
+_INDEX_BITS = np.uint64(24)
+
+
+@jit
+def _mix(z):
+    z = (z ^ (z >> np.uint64(30))) * _M1
+    z = (z ^ (z >> np.uint64(27))) * _M2
+    return z ^ (z >> np.uint64(31))
+
+
+@jit
+def uniform(key, stream, step, index):
+    """``TrialRandom.uniform(stream, step, ...)``'s draw number ``index`` for the trial
+    whose key is ``key``: a float on [0, 1) (the same bits as the numpy draw)."""
+    k = _mix(key ^ (np.uint64(stream + 1) * _M2))
+    counter = (np.uint64(step) << _INDEX_BITS) + np.uint64(index)
+    bits = _mix(_mix(k + (counter + np.uint64(1)) * _GAMMA))
+    return float(bits >> np.uint64(11)) * (1.0 / (1 << 53))
+
+
+@jit
+def choice3(key, stream, step, index):
+    """``TrialRandom.choice3``'s draw: -1.0, 0.0 or 1.0, each with probability 1/3."""
+    return np.floor(uniform(key, stream, step, index) * 3.0) - 1.0
+
+
+@jit
+def normal(key, stream, step, index, count):
+    """``TrialRandom.normal(stream, step, (count,))``'s draw number ``index``."""
+    u1 = 1.0 - uniform(key, stream, step, index)
+    u2 = uniform(key, stream, step, count + index)
+    return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)

@@ -1,0 +1,309 @@
+"""One step, composed once: decide -> record -> act -> sense, for every trial of a batch.
+
+A batch always holds the observation of its current state (sensed at reset, then at the
+end of every step), so a step is: the controller decides on that observation, the step is
+recorded, the robots act (motors, motion, contacts, collection), the collected disks are
+counted, and the new state is sensed. The camera runs once per step.
+
+Two loops compose the same stage functions in that order:
+
+- :func:`run_trial` (and the loops over a batch below it) takes many steps in one
+  compiled call when the controller is compiled and every stage is (kinematic contacts,
+  the fast camera): trials on numba's threads, or for a few large trials their robots;
+- :class:`Stepper` takes one step from Python, for a vectorised controller (numpy, Lua),
+  an action given from outside (``Simulation.step(action)``), rigid contacts, the
+  reference camera or a stage timer: each stage over the whole batch.
+
+Both give the same bits (``tests/test_run_kernel.py``).
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+
+import numpy as np
+
+from . import epuck, sense
+from .accel import jit, jit_parallel, load_numba, parallel_enabled
+from .act import physics_kernel
+from .act.physics import collect_disks, motor_response
+from .act.physics_kernel import act_trial
+from .controllers.compiled import CompiledController, decide
+from .recording import record_block, record_trial, recorded_frames
+from .sense import proximity_kernel
+from .sense.camera import driver as camera
+from .sense.proximity import sensor_noise
+
+nb = load_numba()
+
+#: Steps per compiled call: progress is reported between calls; each call is one parallel
+#: region (10 s of simulated time at dt = 50 ms).
+CHUNK_STEPS = 200
+#: Most sensor-noise draws made ahead of one call (8 MB of floats).
+NOISE_FLOATS = 1 << 20
+
+
+# -- the compiled loop -------------------------------------------------------------------
+
+@jit
+def decide_trial(b, step, dt, ctl, obs, memory, keys, command, state):
+    """Every robot of trial ``b`` decides on the observation (``controllers.compiled``)."""
+    for i in range(command.shape[1]):
+        state[b, i] = decide(ctl, obs, b, i, step, step * dt, memory, keys[b], command)
+
+
+@jit
+def conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm, newly,
+                   record, counts):
+    """The rest of trial ``b``'s step once every robot has decided: record, act (motors,
+    motion, contacts, collection), count the disks collected into ``counts[b, k]``."""
+    record_trial(b, step, record, world, obs, blob_floats, state)
+    act_trial(b, world.poses, world.wheels, command, world.disks_xy, world.collected_by,
+              world.collected_step, step, act_prm, newly)
+    total = 0
+    for d in range(world.collected_by.shape[1]):
+        total += world.collected_by[b, d] >= 0
+    counts[b, k] = total
+
+
+@jit
+def run_trial(b, first, steps, dt, world, obs, blob_floats, angles, q_prm, noise, cam, ctl,
+              memory, keys, state, command, act_prm, newly, collected, record, counts):
+    """Steps ``first .. first + steps - 1`` of trial ``b``. Every array is the whole
+    batch's; the trial reads and writes its own rows. ``noise[k]``: the sensor noise of
+    the state sensed after step ``first + k``."""
+    robots, n_disks = world.poses.shape[1], world.disks_xy.shape[1]
+    near = np.empty(max(robots, 1), np.int64)
+    bufs, rows = camera.new_scratch(cam, n_disks, robots)
+    steady = camera.steady_grids(world.poses, world.disks_xy)
+    grids = camera.first_grids(b, world.poses, world.disks_xy, cam)
+    for k in range(steps):
+        step = first + k
+        decide_trial(b, step, dt, ctl, obs, memory, keys, command, state)
+        conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm, newly,
+                       record, counts)
+        bufs, grids = sense.sense_trial(b, world, obs, blob_floats, angles, q_prm, noise[k],
+                                        cam, collected, near, bufs, rows, grids, steady)
+
+
+@jit
+def run_serial(first, steps, dt, world, obs, blob_floats, angles, q_prm, noise, cam, ctl,
+               memory, keys, state, command, act_prm, newly, collected, record, counts):
+    """:func:`run_trial` for every trial, one after the other."""
+    for b in range(world.poses.shape[0]):
+        run_trial(b, first, steps, dt, world, obs, blob_floats, angles, q_prm, noise, cam,
+                  ctl, memory, keys, state, command, act_prm, newly, collected, record,
+                  counts)
+
+
+@jit_parallel
+def run_parallel(first, steps, dt, world, obs, blob_floats, angles, q_prm, noise, cam, ctl,
+                 memory, keys, state, command, act_prm, newly, collected, record, counts):
+    """:func:`run_trial` for every trial, trials spread over numba's threads."""
+    for b in nb.prange(world.poses.shape[0]):
+        run_trial(b, first, steps, dt, world, obs, blob_floats, angles, q_prm, noise, cam,
+                  ctl, memory, keys, state, command, act_prm, newly, collected, record,
+                  counts)
+
+
+@jit_parallel
+def run_robots_parallel(first, steps, dt, world, obs, blob_floats, angles, q_prm, noise, cam,
+                        ctl, memory, keys, state, command, act_prm, newly, collected, record,
+                        counts, chunks):
+    """:func:`run_trial`'s steps for a batch of few, large trials: each robot's sensing and
+    its next decision, in ``chunks`` shares, spread over numba's threads (they read the
+    state only and write the robot's own rows), the act stage on one (contacts couple the
+    robots)."""
+    poses, disks = world.poses, world.disks_xy
+    batch, robots, n_disks = poses.shape[0], poses.shape[1], disks.shape[1]
+    chunks = min(robots, chunks)
+    blobs = (blob_floats, obs.blob_colour, obs.blob_source, obs.blob_valid, obs.blob_count)
+    kept_grids = camera.first_grids(0, poses, disks, cam)  # one trial: disks kept
+    for b in range(batch):
+        for chunk in nb.prange(chunks):
+            for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
+                state[b, i] = decide(ctl, obs, b, i, first, first * dt, memory, keys[b],
+                                     command)
+    for k in range(steps):
+        step = first + k
+        for b in range(batch):
+            conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm,
+                           newly, record, counts)
+            sense.collected_of(b, world.collected_by, collected)
+            xy, grid = proximity_kernel.trial_grid(b, poses, q_prm)
+            p, d_, c, out, grids, normals = camera.trial_views(b, poses, disks, collected,
+                                                               cam, blobs, kept_grids,
+                                                               batch == 1)
+            for chunk in nb.prange(chunks):  # every view reads every robot's normals
+                for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
+                    camera.robot_normals(normals, p, cam, i)
+            for chunk in nb.prange(chunks):
+                near = np.empty(robots, np.int64)
+                trig = np.empty((angles.shape[0], 6))
+                bufs, rows = camera.new_scratch(cam, n_disks, robots)
+                for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
+                    proximity_kernel.read_robot(b, i, poses, angles, q_prm, noise[k],
+                                                obs.proximity, near, xy, grid, trig)
+                    bufs = camera.observe_view(i, p, d_, c, cam, normals, rows, grids,
+                                               bufs, out)
+                    if k + 1 < steps:
+                        state[b, i] = decide(ctl, obs, b, i, step + 1, (step + 1) * dt,
+                                             memory, keys[b], command)
+
+
+@jit
+def record_batch(step, record, world, obs, blob_floats, state):
+    """The record stage of every trial (the step-by-step path)."""
+    for b in range(world.poses.shape[0]):
+        record_trial(b, step, record, world, obs, blob_floats, state)
+
+
+# -- the Python side ---------------------------------------------------------------------
+
+def runs_compiled(scenario) -> bool:
+    """Whether batches of ``scenario`` take many steps per compiled call: a compiled
+    controller and only compiled stages (rigid contacts and the reference camera are
+    Python stages)."""
+    from .controllers import get_controller
+    return (issubclass(get_controller(scenario.controller.name), CompiledController)
+            and scenario.camera.model == "fast" and scenario.physics.contacts == "kinematic")
+
+
+def _pick_loop(batch: int, robots: int) -> Callable:
+    """Trials on threads when there are at least as many as threads; the robots of each
+    step on threads for fewer, large trials (from ``camera.PARALLEL_VIEWS`` views a step,
+    enough work to pay for a parallel region per step); else one thread."""
+    threads = nb.get_num_threads() if parallel_enabled() else 1
+    if threads > 1 and batch >= threads:
+        return run_parallel
+    if threads > 1 and batch * robots >= camera.PARALLEL_VIEWS:
+        return functools.partial(run_robots_parallel, chunks=8 * threads)
+    return run_serial
+
+
+class Stepper:
+    """The stages of one batch, with everything they keep between steps: the sensors'
+    inputs, the observation record, the act stage's parameters and the count series.
+
+    ``sim`` is the :class:`~swarmforage.engine.Simulation` whose state it advances."""
+
+    def __init__(self, sim) -> None:
+        sc = sim.scenario
+        self.sim = sim
+        self.noisy = sc.proximity.noise_std > 0
+        self.proximity = proximity_inputs(sc)
+        self.act_prm = physics_kernel.params(sc.physics, sc.robots.radius, sc.arena.half,
+                                             sc.disks.collect_radius)
+
+    # one step from Python ------------------------------------------------------------
+    def sense(self, timer=None) -> None:
+        """The current state's observation into the record."""
+        sim = self.sim
+        sense.sense_batch(sim.readings, sim.world, sim.scenario, self.proximity,
+                          self.noise(sim.state.step), sim.camera, timer)
+
+    def step(self, wheels: np.ndarray, state: np.ndarray, timer=None) -> None:
+        """Record, act on ``wheels`` ``(B, N, 2)`` (``state``: the controller's states, for
+        the record), count, sense: the step after a decision made in Python."""
+        sim = self.sim
+        s = sim.state
+        world, readings = sim.world, sim.readings
+        s.controller_state = state
+        record, times = record_block(sim.recorder, world.poses.shape[0], s.step, 1,
+                                     readings.observation.blob_valid.shape[1:])
+        record_batch(s.step, record, world, readings.observation, readings.blob_floats, state)
+        if sim.recorder is not None:
+            sim.recorder.add_block([t * sim.dt for t in times], recorded_frames(record))
+        if timer is not None:
+            timer.lap("record")
+        self.act(wheels)
+        if timer is not None:
+            timer.lap("act")
+        s.step += 1
+        sim.counts.extend(s.collected_count[:, None])
+        self.sense(timer)
+
+    def act(self, wheels: np.ndarray) -> np.ndarray:
+        """The act stage on ``wheels``; returns ``(B, D)`` the robot collecting each disk
+        this step (-1 for none)."""
+        sim = self.sim
+        world, step = sim.world, sim.state.step
+        wheels = np.ascontiguousarray(wheels, dtype=np.float64)
+        newly = np.empty(world.collected_by.shape, np.int64)
+        if sim.contacts is None:
+            physics_kernel.act(world.poses, world.wheels, wheels, world.disks_xy,
+                               world.collected_by, world.collected_step, step, self.act_prm,
+                               newly)
+            return newly
+        sc, s = sim.scenario, sim.state
+        command = np.clip(wheels, -epuck.MAX_WHEEL_SPEED, epuck.MAX_WHEEL_SPEED)
+        h = sim.dt / sc.physics.substeps
+        for _ in range(sc.physics.substeps):
+            s.wheels[:] = np.clip(motor_response(s.wheels, command, h, sc.physics),
+                                  -epuck.MAX_WHEEL_SPEED, epuck.MAX_WHEEL_SPEED)
+            s.poses[:] = sim.contacts.move(s.poses, s.wheels, h)
+        newly = collect_disks(s.poses, s.disks_xy, s.collected_by, sc.disks.collect_radius)
+        hit = newly >= 0
+        s.collected_by[hit] = newly[hit]
+        s.collected_step[hit] = step
+        return newly
+
+    # many steps in compiled calls -------------------------------------------------------
+    def advance(self, steps: int, progress=None) -> None:
+        """``steps`` steps of a compiled controller, in compiled calls of at most
+        :data:`CHUNK_STEPS`: the numbers as many :meth:`step` calls would give."""
+        sim = self.sim
+        s, ctl, world, readings = sim.state, sim.controller, sim.world, sim.readings
+        batch, robots = world.poses.shape[:2]
+        obs = readings.observation
+        slots = obs.blob_valid.shape[1:]
+        cam = sense.camera_inputs(sim.camera, sim.scenario)
+        angles, q_prm = self.proximity
+        scratch = (np.empty((batch, robots, 2)), np.empty(world.collected_by.shape, np.int64),
+                   np.empty(world.collected_by.shape, np.bool_))
+        state = np.ascontiguousarray(s.controller_state, dtype=np.int8)
+        s.controller_state = state
+        run = _pick_loop(batch, robots)
+        # sensor noise is drawn ahead for a whole call: at most NOISE_FLOATS of it
+        per_call = (max(1, NOISE_FLOATS // (batch * robots * angles.size)) if self.noisy
+                    else CHUNK_STEPS)
+        done = 0
+        while done < steps:
+            chunk = min(CHUNK_STEPS, per_call, steps - done)
+            first = s.step
+            noise = (np.stack([self.noise(step) for step in range(first + 1,
+                                                                  first + chunk + 1)])
+                     if self.noisy else np.zeros((chunk, 0, 0, 0)))
+            counts = np.empty((batch, chunk), sim.counts.dtype)
+            record, times = record_block(sim.recorder, batch, first, chunk, slots)
+            command, newly, collected = scratch
+            run(first, chunk, sim.dt, world, obs, readings.blob_floats, angles, q_prm, noise,
+                cam, ctl.params(), ctl.memory, ctl.context.rng.keys, state, command,
+                self.act_prm, newly, collected, record, counts)
+            if sim.recorder is not None:
+                sim.recorder.add_block([step * sim.dt for step in times],
+                                       recorded_frames(record))
+            s.step += chunk
+            sim.counts.extend(counts)
+            done += chunk
+            if progress is not None:
+                progress(chunk)
+
+    def noise(self, step: int) -> np.ndarray:
+        """The proximity noise of the state sensed at ``step`` (empty when noiseless)."""
+        sim = self.sim
+        if not self.noisy:
+            return _NO_NOISE
+        return sensor_noise(sim.scenario.proximity, sim.rng, step, sim.world.poses.shape[1])
+
+
+_NO_NOISE = np.zeros((0, 0, 0))
+
+
+def proximity_inputs(scenario) -> tuple:
+    """The proximity kernel's inputs for the scenario."""
+    from .sense.proximity import kernel_params
+    sc = scenario
+    return kernel_params(sc.proximity, sc.arena.half, sc.robots.radius,
+                         sc.proximity.noise_std > 0)
