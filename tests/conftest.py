@@ -2,15 +2,12 @@
 
 from __future__ import annotations
 
-import importlib
-import importlib.util
 import os
 import signal
 import subprocess
 import sys
 import time
 from collections.abc import Callable, Sequence
-from types import ModuleType
 
 import numpy as np
 import pytest
@@ -39,38 +36,17 @@ def rng():
     return np.random.default_rng(12345)
 
 
-#: In CI (the ``CI`` variable set, as CI services do) a test that would skip because the
-#: compiled path or its threads are missing fails instead: a skip there hides a broken
-#: install. ``SWARMFORAGE_TEST_WITHOUT_NUMBA=1`` declares a deliberately numpy-only job.
+#: In CI (the ``CI`` variable set, as CI services do) a test that would skip because numba's
+#: threads or an optional extra (pymunk) are missing fails instead: a skip there hides a
+#: broken install.
 IN_CI = os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
-NUMPY_ONLY = os.environ.get("SWARMFORAGE_TEST_WITHOUT_NUMBA", "") not in ("", "0")
 
 
 def skip_or_fail(reason: str) -> None:
-    """Skip, except in CI (not declared numpy-only), where the test fails with ``reason``."""
-    if IN_CI and not NUMPY_ONLY:
-        pytest.fail(f"{reason} (CI: this must not skip; set SWARMFORAGE_TEST_WITHOUT_NUMBA=1 "
-                    "for a numpy-only job)", pytrace=False)
+    """Skip, except in CI, where the test fails with ``reason``."""
+    if IN_CI:
+        pytest.fail(f"{reason} (CI: this must not skip)", pytrace=False)
     pytest.skip(reason, allow_module_level=True)
-
-
-def require_numba() -> ModuleType:
-    """numba, or a skip (a failure in CI) when it is not installed."""
-    try:
-        return importlib.import_module("numba")
-    except ImportError:
-        skip_or_fail("numba is not installed: the compiled kernels are not tested")
-        raise  # not reached: skip_or_fail raises
-
-
-def numba_expected() -> bool:
-    """Whether the compiled path must be tested here: numba installed, or CI."""
-    if importlib.util.find_spec("numba") is not None:
-        return True
-    if IN_CI and not NUMPY_ONLY:
-        pytest.fail("numba is not installed in CI: the compiled path would go untested",
-                    pytrace=False)
-    return False
 
 
 def run_and_kill(args: Sequence[str], saved: Callable[[], int], after: int,

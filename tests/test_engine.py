@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
-from swarmforage import Simulation, accel, load_scenario
+from swarmforage import Simulation, load_scenario
 from swarmforage.checks import check_determinism
 from swarmforage.controllers.marconi import FORAGING, REBOUND
 from swarmforage.act.physics import OVERLAP_TOLERANCE
@@ -118,16 +118,13 @@ def crowds(draw):
     """65-200 robots packed together (cell lists: more than 64 robots), see :func:`crowd`."""
     sc = crowd(draw(st.integers(65, CROWD_MAX)), draw(st.integers(0, 2**31 - 1)),
                draw(st.integers(0, 30)), draw(st.floats(0.25, 0.4)))
-    return sc, draw(st.lists(st.integers(0, 2**40), min_size=1, max_size=2 if FULL else 1))
+    return sc, draw(st.lists(st.integers(0, 2**40), min_size=1, max_size=2))
 
 
-#: The numpy-only pass (``SWARMFORAGE_NO_NUMBA=1``) steps a crowd of 200 in seconds, not
-#: milliseconds: there the crowded test runs small crowds for a few steps.
-FULL = accel.numba_enabled()
-CROWD_MAX, CROWD_STEPS = (200, 80) if FULL else (70, 8)
+CROWD_MAX, CROWD_STEPS = 200, 80
 
 
-@settings(max_examples=4 if FULL else 2, deadline=None, derandomize=True,
+@settings(max_examples=4, deadline=None, derandomize=True,
           phases=(Phase.explicit, Phase.reuse, Phase.generate),  # no shrinking: slow
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 @given(crowds())
@@ -176,7 +173,8 @@ def test_disk_slightly_right_turns_right_and_collects_it():
     # Robot at the origin facing +x; disk 0.3 m ahead, 0.04 m to the right (-y).
     sc = make_scenario([(0.0, 0.0, 0.0)], [(0.3, -0.04)], duration=5.0)
     sim = Simulation(sc, 1, [7])
-    obs = sim.step()
+    obs = sim.observation
+    sim.step()
     assert sim.state.controller_state[0, 0] == FORAGING
     seen = obs.blobs.valid[0, 0] & (obs.blobs.source[0, 0] == 0)
     assert seen.any() and obs.blobs.x[0, 0][seen][0] > 0.5

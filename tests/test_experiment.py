@@ -12,7 +12,6 @@ from swarmforage.recording import Recording, RecordRequest
 from swarmforage.rng import trial_seeds
 from swarmforage.scenario import scenario_from_dict
 
-from conftest import numba_expected
 
 #: Many disks close together, so that every trial collects some and seeds show.
 DENSE = {"name": "dense", "arena": {"side": 1.2},
@@ -134,18 +133,9 @@ def test_grouped_batches_give_each_batch_its_own_results():
             assert (getattr(result, name) == getattr(alone, name)).all(), name
 
 
-def test_default_workers_one_process_for_the_run_kernel_else_one_per_core():
+def test_default_workers_one_process_for_the_compiled_step_else_one_per_core():
     import os
-
-    from swarmforage import accel
     paper = plan([experiment.load_scenario("paper-5robots")])
     other = plan([scenario_from_dict({**DENSE, "controller": {"name": "braitenberg"}})])
-    previous = accel.use_numba(False)
-    try:
-        assert experiment.default_workers(paper) == (os.cpu_count() or 1)
-        if numba_expected():  # installed, or CI: then this part must run
-            accel.use_numba(True)
-            assert experiment.default_workers(paper) == 1
-            assert experiment.default_workers(paper + other) == (os.cpu_count() or 1)
-    finally:
-        accel.use_numba(previous)
+    assert experiment.default_workers(paper) == 1
+    assert experiment.default_workers(paper + other) == (os.cpu_count() or 1)

@@ -86,7 +86,10 @@ def parse(log: list[str], tag: str) -> dict[int, list[str]]:
 @pytest.mark.parametrize("source", [THREADED, CALLBACKS], ids=["threaded", "callbacks"])
 def test_sensor_readings_are_the_observation_of_the_same_step(tmp_path, source):
     sim = Simulation(lua_scenario(tmp_path, source), 1, [3, 4])
-    observations = [sim.step() for _ in range(8)]
+    observations = []
+    for _ in range(8):  # the observation each step decides on
+        observations.append(sim.observation)
+        sim.step()
     assert any(o.proximity.min() < o.no_detection for o in observations)
     assert any(o.blobs.valid.any() for o in observations)
     for b in range(2):
@@ -174,7 +177,8 @@ while true do
 end
 """
     sim = Simulation(lua_scenario(tmp_path, source), 1, [1])
-    obs = sim.step()
+    obs = sim.observation
+    sim.step()
     logs = sim.controller.logs[0]
     assert [log[0] for log in logs] == [
         "ePuck\tePuck_proxSensor1\tePuck_leftJoint#0",

@@ -8,7 +8,7 @@ import pytest
 from swarmforage.sense.camera.spec import COLOUR_GREEN, COLOUR_RED, BlobObservation
 from swarmforage.controllers import ControllerContext, Observation, get_controller
 from swarmforage.controllers.marconi import (AGGREGATION, FORAGING, RANDOM, REBOUND,
-                                             MarconiOptions, rebound_angle, search_angle)
+                                             MarconiOptions)
 from swarmforage.rng import TrialRandom
 
 A0 = np.pi / 6
@@ -39,17 +39,30 @@ def turn_rate(wheels):
     return wheels[..., 0] - wheels[..., 1]
 
 
+def wheels_of(alpha, vx=0.127, period=0.2):
+    """Eq. 2 with the code's wheel equations (left gets +omega L) and the clamp."""
+    omega = alpha / period
+    left = (2 * vx + omega * 0.051) / 0.041
+    right = (2 * vx - omega * 0.051) / 0.041
+    return np.clip([left, right], -6.24, 6.24)
+
+
 def test_eq3_rebound_hand_value():
-    d = np.array([0.01, NO, NO, NO, NO, NO])
-    w = A0 * np.array([-3, -2, -1, 1, 2, 3])
+    """Sensor 1 (left, not a front sensor) at 1 cm: Rebound steers by eq. 3's weighted mean
+    of the six readings, at full speed."""
+    prox = np.full((1, 1, 8), NO)
+    prox[0, 0, 0] = 0.01
     expected = A0 * (-3 * 0.01 + (-2 - 1 + 1 + 2 + 3) * NO) / (0.01 + 5 * NO)
-    assert rebound_angle(d, w) == pytest.approx(expected)
-    assert rebound_angle(np.full(6, NO), w) == 0.0
+    act = controller().act(observe(prox=prox))
+    assert act.state[0, 0] == REBOUND
+    np.testing.assert_allclose(act.wheels[0, 0], wheels_of(expected), rtol=1e-12)
 
 
 def test_eq4_search_hand_value():
-    assert search_angle(np.array(0.6), np.array(0.2)) == pytest.approx(np.arctan(0.5))
-    assert search_angle(np.array(0.5), np.array(0.3)) == 0.0
+    """A green blob dead ahead (x = 0.5) gives alpha = 0: straight on at full speed."""
+    act = controller().act(observe(blobs=[(0.01, 0.0, 0.5, 0.3, COLOUR_GREEN)]))
+    assert act.state[0, 0] == FORAGING
+    np.testing.assert_allclose(act.wheels[0, 0], wheels_of(0.0), rtol=1e-12)
 
 
 def test_foraging_blob_right_turns_right_eq2_values():
@@ -138,7 +151,8 @@ def test_epuck_memory_code_goes_straight_until_first_sighting():
     again = c.act(observe(time=70.05, batch=30, step=1))
     # Only trial 0 saw a neighbour: the others still go straight, trial 0 turns at random.
     assert np.allclose(turn_rate(again.wheels)[1:], 0.0)
-    assert c.epuck_flag[0, 0] and not c.epuck_flag[1:].any()
+    flag = c.memory[..., 0]  # flagEPuck
+    assert flag[0, 0] == 1 and not flag[1:].any()
 
 
 def test_paper_text_wheel_equations_mirror_the_turn():

@@ -9,7 +9,6 @@ import pytest
 
 from swarmforage.portable_math import HUGE, TINY, arctan, atan
 
-from conftest import require_numba
 
 
 def arguments() -> np.ndarray:
@@ -43,7 +42,7 @@ def test_python_scalar_and_numpy_give_the_same_bits():
 
 
 def test_numba_compiles_the_scalar_to_the_same_bits():
-    numba = require_numba()
+    import numba
     compiled = numba.njit(atan)
 
     @numba.njit

@@ -71,7 +71,8 @@ class LiveSession:
         """Take one simulation step and return the frame of the state it started from."""
         sim = self.sim
         time_, poses, collected = sim.time, sim.state.poses[0].copy(), sim.state.collected[0]
-        obs = sim.step()
+        obs = sim.observation  # what the step decides on
+        sim.step()
         self._trail.append(poses[:, :2])
         self._curve_times.append(time_)
         self._curve_counts.append(int(collected.sum()))
