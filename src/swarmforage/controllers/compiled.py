@@ -35,8 +35,10 @@ _DECIDE: dict[type, Any] = {}
 
 
 def decide(params, obs, b, i, step, time, memory, key, command):
-    """Robot ``i`` of trial ``b`` decides (compiled code only: see the module docstring)."""
-    raise TypeError("controllers.compiled.decide runs inside compiled kernels only")
+    """Robot ``i`` of trial ``b`` decides: the decide function of the controller whose
+    ``Params`` ``params`` is. Compiled code resolves this call when it compiles (the
+    overload below); this Python body runs only under ``NUMBA_DISABLE_JIT=1``."""
+    return _DECIDE[type(params)](params, obs, b, i, step, time, memory, key, command)
 
 
 @overload(decide, jit_options={"cache": True, "error_model": "numpy"})
