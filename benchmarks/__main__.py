@@ -3,7 +3,7 @@
 Prints one table (scenario, robots, batch, simulated s, wall s, real-time factor, robot-
 steps/s, peak memory) over the groups: the paper's study (simulation on 2 workers, and
 ``swarmforage reproduce`` end to end), the 5-robot paper scene at batch 1, 40 and 1,000,
-robots 5 -> 10,000 and disks 40 -> 4,000 at constant density, the camera (compiled, numpy,
+robots 5 -> 10,000 and disks 40 -> 4,000 at constant density, the camera (compiled,
 reference), the Lua controller and the memory of a 10,000-trial batch. ``--profile`` adds
 where a step's time goes, per stage (on the step-by-step path, which times each stage).
 Numbers, not assertions: the machine may be shared (the load average is printed).
@@ -19,7 +19,9 @@ import platform
 import subprocess
 import time
 
-from swarmforage import Simulation, accel
+import numba
+
+from swarmforage import Simulation
 from swarmforage.timing import STAGES, StageTimer
 
 from . import bench_camera, scenes, study
@@ -116,7 +118,7 @@ def environment() -> dict:
     except OSError:
         rev = ""
     return {"git": rev, "python": platform.python_version(), "cpus": os.cpu_count(),
-            "load_average": os.getloadavg(), "numba": accel.numba_enabled(),
+            "load_average": os.getloadavg(), "numba": numba.__version__,
             "time": time.strftime("%Y-%m-%dT%H:%M:%S")}
 
 

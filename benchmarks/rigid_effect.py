@@ -25,7 +25,7 @@ from scipy.stats import ttest_ind
 
 from swarmforage import Simulation, load_scenario
 from swarmforage.task.metrics import trial_frame
-from swarmforage.run_kernel import supports_scenario
+from swarmforage.step import runs_compiled
 from swarmforage.timing import StageTimer
 
 SCENARIOS = ("paper-1robot", "paper-5robots")
@@ -75,7 +75,7 @@ def _play(scenario, round_number: int, detail: bool
         frame, shares = trial_frame(sim.run(), scenario), shares / steps
         seconds = {"step by step": time.process_time() - start,
                    "act": sim.timer.totals["act"]}  # both include the shares' arithmetic
-    if supports_scenario(scenario):
+    if runs_compiled(scenario):
         start = time.process_time()
         frame = trial_frame(Simulation(scenario, round_number).run(), scenario)
         seconds["run kernel"] = time.process_time() - start

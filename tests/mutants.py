@@ -98,33 +98,17 @@ MUTANTS = (
     Mutant("dfsm-obstacle-after-green",
            "Table I swapped: a green blob wins over an obstacle (Rebound) while foraging",
            (("controllers/marconi.py",
-             "state = np.where(obstacle, REBOUND, np.where(green, FORAGING, RANDOM))",
-             "state = np.where(green, FORAGING, np.where(obstacle, REBOUND, RANDOM))", 1),
-            ("controllers/marconi.py",
-             "alpha = np.where(obstacle, alpha_r,\n"
-             "                             np.where(green, search_angle(gx, gy), random_alpha))",
-             "alpha = np.where(green, search_angle(gx, gy),\n"
-             "                             np.where(obstacle, alpha_r, random_alpha))", 1),
-            ("controllers/marconi_kernel.py",
-             "        if obstacle:\n            state[b, i], alpha = 2, alpha_r\n"
+             "        if obstacle:\n            state, alpha = REBOUND, alpha_r\n"
              "        elif green:\n"
-             "            state[b, i], alpha = 1, _atan((gx - 0.5) / (gy - 0.0))\n",
+             "            state, alpha = FORAGING, _atan((gx - 0.5) / (gy - 0.0))\n",
              "        if green:\n"
-             "            state[b, i], alpha = 1, _atan((gx - 0.5) / (gy - 0.0))\n"
-             "        elif obstacle:\n            state[b, i], alpha = 2, alpha_r\n", 1)),
+             "            state, alpha = FORAGING, _atan((gx - 0.5) / (gy - 0.0))\n"
+             "        elif obstacle:\n            state, alpha = REBOUND, alpha_r\n", 1),),
            ("tests/test_marconi.py",)),
     Mutant("dfsm-aggregation-ignores-epuck",
            "Table I: while aggregating, a seen e-puck does not lead to Aggregation",
-           (("controllers/marconi.py",
-             "state = np.where(seen_epuck, AGGREGATION, RANDOM)",
-             "state = np.where(seen_epuck & False, AGGREGATION, RANDOM)", 1),
-            ("controllers/marconi.py",
-             "alpha = np.where(seen_epuck, search_angle(ex, ey), lost)",
-             "alpha = np.where(seen_epuck & False, search_angle(ex, ey), lost)", 1),
-            ("controllers/marconi_kernel.py", "        elif seen:\n",
-             "        elif seen and k_never:\n", 1),
-            ("controllers/marconi_kernel.py", "    num, den, obstacle = 0.0, 0.0, False\n",
-             "    num, den, obstacle = 0.0, 0.0, False\n    k_never = False\n", 1)),
+           (("controllers/marconi.py", "        elif seen:\n", "        elif seen and False:\n",
+             1),),
            ("tests/test_marconi.py",)),
     Mutant("weights-sign-flip", "eq. 3's avoider/follower weights with the opposite sign",
            (("controllers/marconi.py", "np.array([-3.0, -2.0, -1.0, 1.0, 2.0, 3.0])",

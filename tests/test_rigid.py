@@ -62,10 +62,10 @@ def test_a_trial_is_the_same_alone_or_in_a_batch_of_three():
     assert np.array_equal(batch.counts[1], alone.counts[0])
 
 
-def test_rigid_batches_never_take_the_run_kernel():
-    from swarmforage.run_kernel import supports_scenario
-    assert supports_scenario(load_scenario("paper-5robots"))
-    assert not supports_scenario(_rigid("paper-5robots"))
+def test_rigid_batches_never_take_the_compiled_loop():
+    from swarmforage.step import runs_compiled
+    assert runs_compiled(load_scenario("paper-5robots"))
+    assert not runs_compiled(_rigid("paper-5robots"))
 
 
 @settings(max_examples=6, deadline=None)
