@@ -17,7 +17,8 @@ import numba
 
 _parallel = True
 #: The files whose functions the kernels compile (their cache depends on all of them).
-KERNEL_SOURCES = ("accel.py", "step.py", "world.py", "neighbours.py", "portable_math.py",
+KERNEL_SOURCES = ("accel.py", "step.py", "world.py", "recording.py", "neighbours.py",
+                  "portable_math.py",
                   "sense/**/*.py", "act/*.py", "task/*.py", "controllers/*.py")
 
 

@@ -14,7 +14,7 @@ import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -224,30 +224,47 @@ class Recorder:
 def record_trial(b, step, record, world, obs, blob_floats, state):
     """Trial ``b``'s step into the record arrays if it is recorded: the state before the
     step, with the sensing and the decision made from it (see :func:`record_block`)."""
-    slot_of, every, first_recorded = record[0], record[1], record[2]
-    r = slot_of[b]
-    if r < 0 or step % every != 0:
+    r = record.slot_of[b]
+    if r < 0 or step % record.every != 0:
         return
-    t = (step - first_recorded) // every
-    r_poses, r_wheels, r_state, r_prox, r_valid, r_floats, r_colour, r_source = record[3:]
+    t = (step - record.first) // record.every
     poses, wheels, prox = world.poses, world.wheels, obs.proximity
     for i in range(poses.shape[1]):
         for c in range(3):
-            r_poses[r, t, i, c] = poses[b, i, c]
-        r_wheels[r, t, i, 0], r_wheels[r, t, i, 1] = wheels[b, i, 0], wheels[b, i, 1]
-        r_state[r, t, i] = state[b, i]
+            record.poses[r, t, i, c] = poses[b, i, c]
+        record.wheels[r, t, i, 0] = wheels[b, i, 0]
+        record.wheels[r, t, i, 1] = wheels[b, i, 1]
+        record.state[r, t, i] = state[b, i]
         for c in range(prox.shape[2]):
-            r_prox[r, t, i, c] = prox[b, i, c]
+            record.proximity[r, t, i, c] = prox[b, i, c]
         for k in range(obs.blob_valid.shape[2]):
-            r_valid[r, t, i, k] = obs.blob_valid[b, i, k]
+            record.blob_valid[r, t, i, k] = obs.blob_valid[b, i, k]
             for f in range(blob_floats.shape[0]):
-                r_floats[f, r, t, i, k] = blob_floats[f, b, i, k]
-            r_colour[r, t, i, k] = obs.blob_colour[b, i, k]
-            r_source[r, t, i, k] = obs.blob_source[b, i, k]
+                record.blob_floats[f, r, t, i, k] = blob_floats[f, b, i, k]
+            record.blob_colour[r, t, i, k] = obs.blob_colour[b, i, k]
+            record.blob_source[r, t, i, k] = obs.blob_source[b, i, k]
+
+
+class RecordBlock(NamedTuple):
+    """The record stage's arrays for a block of steps: trial ``b`` is kept in row
+    ``slot_of[b]`` (-1: not recorded), every ``every`` steps from step ``first``; the other
+    fields are ``(R, T, N, ...)`` (``blob_floats``: ``(6, R, T, N, K)``)."""
+
+    slot_of: np.ndarray
+    every: int
+    first: int
+    poses: np.ndarray
+    wheels: np.ndarray
+    state: np.ndarray
+    proximity: np.ndarray
+    blob_valid: np.ndarray
+    blob_floats: np.ndarray
+    blob_colour: np.ndarray
+    blob_source: np.ndarray
 
 
 def record_block(recorder: Recorder | None, batch: int, first: int, steps: int,
-                 slots: tuple[int, int]) -> tuple[tuple, list[int]]:
+                 slots: tuple[int, int]) -> tuple[RecordBlock, list[int]]:
     """:func:`record_trial`'s arrays for steps ``first .. first + steps - 1`` and the steps
     they will hold (empty arrays when nothing is recorded); ``slots``: (robots, blobs)."""
     slot_of = np.full(batch, -1, np.int64)
@@ -259,19 +276,20 @@ def record_block(recorder: Recorder | None, batch: int, first: int, steps: int,
         rows = recorder.index.size
         slot_of[recorder.index] = np.arange(rows)
     shape = (rows, len(steps_kept), slots[0])
-    record = (slot_of, every, start, np.empty((*shape, 3)), np.empty((*shape, 2), np.float32),
-              np.empty(shape, np.int8), np.empty((*shape, 8), np.float32),
-              np.empty((*shape, slots[1]), np.bool_),
-              np.empty((6, *shape, slots[1]), np.float32),
-              np.empty((*shape, slots[1]), np.int8), np.empty((*shape, slots[1]), np.int32))
+    blobs = (*shape, slots[1])
+    record = RecordBlock(slot_of, every, start, np.empty((*shape, 3)),
+                         np.empty((*shape, 2), np.float32), np.empty(shape, np.int8),
+                         np.empty((*shape, 8), np.float32), np.empty(blobs, np.bool_),
+                         np.empty((6, *blobs), np.float32), np.empty(blobs, np.int8),
+                         np.empty(blobs, np.int32))
     return record, steps_kept
 
 
-def recorded_frames(record: tuple) -> dict[str, np.ndarray]:
+def recorded_frames(record: RecordBlock) -> dict[str, np.ndarray]:
     """The record arrays under :class:`Recorder`'s field names."""
-    poses, wheels, state, prox, valid, floats, colour, source = record[3:]
-    frames = {"poses": poses, "wheels": wheels, "state": state, "proximity": prox,
-              "blob_valid": valid, "blob_colour": colour, "blob_source": source}
+    frames = {"poses": record.poses, "wheels": record.wheels, "state": record.state,
+              "proximity": record.proximity, "blob_valid": record.blob_valid,
+              "blob_colour": record.blob_colour, "blob_source": record.blob_source}
     for f, name in enumerate(("size", "orientation", "x", "y", "width", "height")):
-        frames[f"blob_{name}"] = floats[f]
+        frames[f"blob_{name}"] = record.blob_floats[f]
     return frames
