@@ -22,6 +22,8 @@ _EXPORTS = {
     "Simulation": "engine", "simulate": "engine", "ConfigError": "errors",
     "Recording": "recording", "RecordSpec": "recording", "BatchResult": "results",
     "Scenario": "scenario", "load_scenario": "scenario", "scenario_from_dict": "scenario",
+    "Controller": "controllers", "Action": "controllers", "Observation": "controllers",
+    "CompiledController": "controllers.compiled",
 }
 __all__ = [*_EXPORTS, "__version__"]
 
