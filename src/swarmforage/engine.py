@@ -18,14 +18,13 @@ import numpy as np
 from . import sense
 from .act.physics import make_contacts
 from .controllers import Action, ControllerContext, Observation, build_controller
-from .controllers.compiled import CompiledController
 from .errors import ControllerError
 from .recording import Recorder, RecordSpec, scene_meta
 from .results import BatchResult
 from .rng import TrialRandom, trial_seeds
 from .scenario import Scenario
 from .sense.camera import make_camera
-from .step import Stepper, runs_compiled
+from .step import Stepper, compiled_controller, runs_compiled
 from .timing import StageTimer
 from .world import World, WorldState, initial_state
 
@@ -220,8 +219,7 @@ class Simulation:
     def _compiled_run(self) -> bool:
         """Whether the compiled step can run this batch: a compiled controller and
         compiled stages only (kinematic contacts, the fast camera)."""
-        return (isinstance(self.controller, CompiledController)
-                and runs_compiled(self.scenario))
+        return compiled_controller(type(self.controller)) and runs_compiled(self.scenario)
 
     # -- whole trials ----------------------------------------------------------------------
     def run(self, duration: float | None = None,

@@ -166,8 +166,13 @@ def runs_compiled(scenario) -> bool:
     controller and only compiled stages (rigid contacts and the reference camera are
     Python stages)."""
     from .controllers import get_controller
-    return (issubclass(get_controller(scenario.controller.name), CompiledController)
-            and scenario.camera.model == "fast" and scenario.physics.contacts == "kinematic")
+    return compiled_controller(get_controller(scenario.controller.name)) and (
+        scenario.camera.model == "fast" and scenario.physics.contacts == "kinematic")
+
+
+def compiled_controller(cls: type) -> bool:
+    """Whether a controller class decides by its compiled function."""
+    return issubclass(cls, CompiledController) and cls.runs_compiled()
 
 
 def _pick_loop(batch: int, robots: int) -> Callable:

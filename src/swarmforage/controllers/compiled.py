@@ -78,6 +78,12 @@ class CompiledController(Controller):
         self.memory = np.zeros((context.batch, context.robots, self.memory_size))
         self._params: NamedTuple | None = None
 
+    @classmethod
+    def runs_compiled(cls) -> bool:
+        """Whether the compiled decision drives (a subclass that overrides :meth:`act`
+        is a vectorised controller: its ``act`` decides)."""
+        return cls.act is CompiledController.act
+
     def params(self) -> NamedTuple:
         """The ``Params`` record of this controller's options (made once)."""
         if self._params is None:
