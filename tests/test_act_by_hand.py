@@ -1,4 +1,4 @@
-"""The act stage against numbers worked out by hand, on both paths (numpy and kernel).
+"""The act stage against numbers worked out by hand.
 
 Invariants (no overlap, inside the walls, collected once) hold for many wrong rules: a
 weaker push that gives up and undoes moves, a collection radius off by a millimetre, a
@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from swarmforage import Simulation, accel
+from swarmforage import Simulation
 
 from conftest import make_scenario
 
@@ -23,18 +23,11 @@ V = 6.24 * 0.041 / 2
 DT = 0.05
 
 
-@pytest.fixture(params=["numpy", "kernel"])
-def path(request):
-    previous = accel.use_numba(request.param == "kernel")
-    yield request.param
-    accel.use_numba(previous)
-
-
 def simulation(poses, disks=()) -> Simulation:
     return Simulation(make_scenario(poses, disks), 1, [1])
 
 
-def test_a_robot_driving_into_another_pushes_it_by_half_the_overlap(path):
+def test_a_robot_driving_into_another_pushes_it_by_half_the_overlap():
     """Robot 1 starts 1 mm clear of robot 0 and drives at it (-x) for one 50 ms step:
     it moves V DT = 6.396 mm, overlapping by 5.396 mm; one push of half the overlap each
     leaves them exactly touching, robot 0 shoved back by 2.698 mm."""
@@ -53,7 +46,7 @@ def test_a_robot_driving_into_another_pushes_it_by_half_the_overlap(path):
 
 @pytest.mark.parametrize("distance, collected", [
     (0.0, True), (0.0495, True), (0.05, False), (0.0505, False), (0.051, False)])
-def test_collection_radius_is_strict_and_exact(path, distance, collected):
+def test_collection_radius_is_strict_and_exact(distance, collected):
     """A still robot at the origin (zero wheels: it does not move) and a disk
     ``distance`` ahead (exact in binary against 0.05**2); the boundary 0.05 m itself is
     not collected (the documented strict "closer than")."""
@@ -64,7 +57,7 @@ def test_collection_radius_is_strict_and_exact(path, distance, collected):
     assert (sim.state.collected_by[0, 0] == 0) == collected
 
 
-def test_a_collected_disk_keeps_its_collector_and_step(path):
+def test_a_collected_disk_keeps_its_collector_and_step():
     """Robot 0 sits on the disk (collects it at step 0); robot 1 drives over it later."""
     sim = simulation([(0.0, 0.0, 0.0), (0.0, 0.2, -90.0)], disks=[(0.0, 0.12)])
     assert sim.act(np.zeros((1, 2, 2)))[0, 0] == -1  # 0.12 m from both: nobody

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from swarmforage import Simulation, accel, load_scenario
 from swarmforage.checks import check_determinism
 from swarmforage.controllers.marconi import FORAGING, REBOUND
-from swarmforage.act.physics import OVERLAP_TOLERANCE
+from swarmforage.act.contacts import OVERLAP_TOLERANCE
 
 from conftest import make_scenario
 

@@ -1,8 +1,10 @@
 """The compiled kernels (numba) compute exactly what the numpy path computes, bit for bit.
 
-Both paths stay in the package: numpy is the reference and the fallback without numba
-(``SWARMFORAGE_NO_NUMBA=1``), numba the fast path. These tests run each case both ways in
-one process (``accel.use_numba``) and compare every output array exactly.
+The camera and the controller keep both paths: numpy is the reference and the fallback
+(``SWARMFORAGE_NO_NUMBA=1``), numba the fast path; proximity, act and the neighbour search
+are compiled only (their cases: test_proximity, test_physics, test_act_by_hand). These
+tests run each case both ways in one process (``accel.use_numba``) and compare every
+output array exactly.
 """
 
 from __future__ import annotations
@@ -106,39 +108,14 @@ def _simulate(scenario, round_number, seeds, duration):
 @pytest.mark.parametrize("name, round_number, duration", [
     ("paper-5robots", 2, 12.0), ("paper-1robot", 1, 8.0), ("paper-5robots", 4, 64.0)])
 def test_simulation_is_bit_identical_on_both_paths(name, round_number, duration):
-    """Whole trials (camera, physics, contacts, collection, the switch to aggregation at
-    60 s) give the same arrays with and without the kernels."""
+    """Whole trials (camera, controller, the switch to aggregation at 60 s) give the same
+    arrays with and without the camera's and the controller's kernels."""
     from swarmforage import load_scenario
     from swarmforage.checks import same_results
     scenario = load_scenario(name)
     ref, fast = both_paths(lambda: _simulate(scenario, round_number, [3, 4], duration))
     assert same_results(ref, fast) == []
     assert ref.counts[:, -1].sum() > 0
-
-
-@pytest.mark.parametrize("motor", ["lag", "limited"])
-def test_motor_models_and_substeps_are_bit_identical(motor):
-    from swarmforage import load_scenario
-    from swarmforage.checks import same_results
-    from swarmforage.scenario import PhysicsSpec
-    scenario = load_scenario("paper-5robots").replace(
-        physics=PhysicsSpec(motor=motor, substeps=3))
-    ref, fast = both_paths(lambda: _simulate(scenario, 1, [5], 6.0))
-    assert same_results(ref, fast) == []
-
-
-def test_large_swarm_contacts_and_collection_are_bit_identical():
-    """Cell lists on both paths (over 64 robots, over 4096 robot x disk pairs), crowded."""
-    from swarmforage.checks import same_results
-    from swarmforage.scenario import scenario_from_dict
-    scenario = scenario_from_dict({
-        "name": "crowd", "arena": {"side": 3.0},
-        "disks": {"count": 300, "seed": 2, "radius": 0.03},
-        "robots": {"count": 150, "seed": 3, "random_rounds": 1},
-        "controller": {"name": "braitenberg"}})
-    ref, fast = both_paths(lambda: _simulate(scenario, 1, [1], 1.0))
-    assert same_results(ref, fast) == []
-    assert ref.counts[0, -1] > 0
 
 
 def test_controller_variants_are_bit_identical():
@@ -151,19 +128,3 @@ def test_controller_variants_are_bit_identical():
     scenario = base.replace(controller=type(base.controller)("marconi2019", options))
     ref, fast = both_paths(lambda: _simulate(scenario, 1, [7, 8], 5.0))
     assert same_results(ref, fast) == []
-
-
-@pytest.mark.parametrize("noise, layout, robots", [(0.0, "vrep", 30), (0.002, "epuck", 100)])
-def test_proximity_kernel_is_bit_identical(noise, layout, robots):
-    """Crowded random poses near walls and each other (dense and cell-list pairs)."""
-    from swarmforage.sense.proximity import read_proximity
-    from swarmforage.rng import TrialRandom
-    from swarmforage.scenario import ProximitySpec
-    rng = np.random.default_rng(robots)
-    poses = np.concatenate([rng.uniform(-0.6, 0.6, (3, robots, 2)),
-                            rng.uniform(-np.pi, np.pi, (3, robots, 1))], axis=-1)
-    spec = ProximitySpec(noise_std=noise, layout=layout)
-    ref, fast = both_paths(lambda: read_proximity(poses, spec, 0.64, 0.037,
-                                                  TrialRandom(np.arange(3)), 9))
-    assert np.array_equal(ref, fast)
-    assert (ref < spec.range).sum() > 50

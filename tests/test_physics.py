@@ -2,17 +2,65 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from swarmforage import epuck
-from swarmforage.act.physics import (OVERLAP_TOLERANCE, collect_disks, integrate, motor_response,
-                                 resolve_contacts)
+from swarmforage.act import act_params
+from swarmforage.act.contacts import OVERLAP_TOLERANCE, PUSH_ITERATIONS, resolve
+from swarmforage.act.motion import arc
+from swarmforage.act.motors import wheel_speed
 from swarmforage.scenario import PhysicsSpec
+from swarmforage.task.collection import collect
 
 R = 0.037
+
+
+def integrate(poses: np.ndarray, wheels: np.ndarray, dt: float) -> np.ndarray:
+    """``motion.arc`` of every robot of ``poses`` ``(B, N, 3)``."""
+    out = np.empty_like(poses)
+    for b, i in np.ndindex(poses.shape[:2]):
+        out[b, i] = arc(*poses[b, i], *wheels[b, i], dt, epuck.WHEEL_RADIUS,
+                        epuck.WHEEL_DISTANCE)
+    return out
+
+
+def motor_response(now: np.ndarray, command: np.ndarray, dt: float,
+                   spec: PhysicsSpec) -> np.ndarray:
+    """``motors.wheel_speed`` of every wheel, one sub-step of ``dt`` of ``spec``."""
+    prm = act_params(dataclasses.replace(spec, dt=dt, substeps=1), R, 1.0, 0.05)
+    return np.vectorize(lambda n, c: wheel_speed(n, c, prm.motor, prm.lag, prm.accel,
+                                                 prm.max_wheel))(now, command)
+
+
+def resolve_contacts(previous: np.ndarray, xy: np.ndarray, radius: float,
+                     half: float) -> np.ndarray:
+    """``contacts.resolve`` of every trial of ``xy`` ``(B, N, 2)``, on a copy."""
+    out = np.array(xy, dtype=np.float64)
+    n = xy.shape[1]
+    for b in range(xy.shape[0]):
+        resolve(np.ascontiguousarray(previous[b], dtype=np.float64), out[b], radius, half,
+                OVERLAP_TOLERANCE, PUSH_ITERATIONS, np.empty(n, np.int64), np.empty((n, 2)),
+                np.empty(n, np.bool_))
+    return out
+
+
+def collect_disks(poses: np.ndarray, disks_xy: np.ndarray, collected_by: np.ndarray,
+                  collect_radius: float) -> np.ndarray:
+    """``collection.collect`` of every trial: ``(B, D)`` the robot newly collecting each
+    disk, -1 for none (``collected_by`` is left as given)."""
+    by = np.array(collected_by, dtype=np.int32)
+    newly = np.empty(by.shape, np.int64)
+    for b in range(poses.shape[0]):
+        xy = np.ascontiguousarray(poses[b, :, :2], dtype=np.float64)
+        collect(xy, np.asarray(disks_xy[b], dtype=np.float64), by[b],
+                np.full(by.shape[1], -1, np.int32), 0, collect_radius ** 2, newly[b],
+                np.empty(poses.shape[1], np.int64))
+    return newly
 
 
 def test_straight_line():
@@ -45,6 +93,12 @@ def test_motor_models():
     lim = motor_response(now, cmd, 0.05, PhysicsSpec(motor="limited",
                                                       max_wheel_acceleration=40.0))
     assert lim[0, 0, 0] == pytest.approx(2.0)
+
+
+def test_commands_are_clamped_to_the_wheel_speed_limit():
+    cmd, now = np.full((1, 1, 2), 100.0), np.zeros((1, 1, 2))
+    assert np.all(motor_response(now, cmd, 0.05, PhysicsSpec()) == epuck.MAX_WHEEL_SPEED)
+    assert np.all(motor_response(now, -cmd, 0.05, PhysicsSpec()) == -epuck.MAX_WHEEL_SPEED)
 
 
 @settings(max_examples=60, deadline=None)

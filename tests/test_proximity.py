@@ -70,15 +70,13 @@ def test_noise_only_on_detections_and_seeded():
     assert np.all((out[..., 2:4] >= 0) & (out[..., 2:4] <= 0.04))
 
 
-@pytest.mark.parametrize("kernel", [False, True], ids=["numpy", "kernel"])
-def test_noise_standard_deviation_is_the_configured_one(kernel):
+def test_noise_standard_deviation_is_the_configured_one():
     """Sensors 3 and 4 of 1,000 robots facing a wall read 0.0212 m plus noise (clipping at 0
     and 0.04 m is 9 standard deviations away), over 10 steps: 20,000 draws. Their sample
     standard deviation has a relative standard error of 1/sqrt(2 x 20,000) = 0.5 %, so a
     3 % band is 6 standard errors wide (seeded: the numbers are fixed anyway), and a
     noise twice or half as strong, or a variance taken for a standard deviation, is far
     outside it. The mean is 0 within 5 standard errors."""
-    from swarmforage import accel
     std = 0.002
     spec = ProximitySpec(noise_std=std)
     x = 1.0 - 0.035 - 0.02
@@ -86,12 +84,8 @@ def test_noise_standard_deviation_is_the_configured_one(kernel):
     poses = np.tile([x, 0.0, 0.0], (robots, 1, 1))  # 1,000 trials of one robot
     exact = 1.0 - (x + 0.035 * np.cos(np.deg2rad(15)))
     rng = TrialRandom(np.arange(robots, dtype=np.uint64) + 7)
-    previous = accel.use_numba(kernel)
-    try:
-        draws = np.concatenate([read_proximity(poses, spec, 1.0, R, rng, step=k)[..., 2:4]
-                                .ravel() - exact for k in range(10)])
-    finally:
-        accel.use_numba(previous)
+    draws = np.concatenate([read_proximity(poses, spec, 1.0, R, rng, step=k)[..., 2:4]
+                            .ravel() - exact for k in range(10)])
     assert draws.size == 20_000 and abs(exact - 0.0212) < 0.0001
     assert np.std(draws, ddof=1) == pytest.approx(std, rel=0.03)
     assert abs(draws.mean()) < 5 * std / np.sqrt(draws.size)

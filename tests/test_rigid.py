@@ -17,7 +17,7 @@ from swarmforage import epuck, load_scenario
 from swarmforage.cli import main
 from swarmforage.engine import Simulation
 from swarmforage.layout import random_poses
-from swarmforage.act.physics import integrate
+from swarmforage.act.motion import arc
 
 from conftest import skip_or_fail
 
@@ -95,7 +95,8 @@ def test_a_robot_in_free_space_drives_the_kinematic_arc_one_chipmunk_step_late()
     wheels = np.array([[[FULL, 3.0]]])
     exact = start
     for _ in range(20):
-        exact = integrate(exact, wheels, 0.05)
+        exact = np.array([[arc(*exact[0, 0], *wheels[0, 0], 0.05, epuck.WHEEL_RADIUS,
+                               epuck.WHEEL_DISTANCE)]])
     v, w = (abs(float(x)) for x in epuck.body_velocity(wheels[0, 0]))
     error = np.abs(_drive(start, wheels, 1.0) - exact)[0, 0]
     assert error[2] < 1.01 * w * MAX_STEP

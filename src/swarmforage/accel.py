@@ -26,7 +26,8 @@ _enabled: bool | None = None
 _parallel = True
 _cache_dir: str | None = None
 #: The files whose functions the kernels compile (their cache depends on all of them).
-KERNEL_SOURCES = ("*_kernel.py", "portable_math.py")
+KERNEL_SOURCES = ("*_kernel.py", "portable_math.py", "neighbours.py", "act/*.py",
+                  "sense/proximity.py", "task/collection.py")
 
 
 def numba_enabled() -> bool:

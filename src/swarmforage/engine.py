@@ -14,13 +14,12 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from . import epuck
 from .accel import numba_enabled
 from .sense.camera import make_camera
 from .sense.camera.spec import CameraScene
 from .controllers import ControllerContext, Observation, build_controller
 from .errors import ControllerError
-from .act.physics import collect_disks, make_contacts, motor_response
+from .act import act_batch, act_params, make_contacts
 from .sense.proximity import read_proximity
 from .recording import Recorder, RecordSpec, scene_meta
 from .results import BatchResult
@@ -146,22 +145,14 @@ class Simulation:
     def act(self, command: np.ndarray) -> np.ndarray:
         """Drive the wheels for one step; returns ``(B, D)`` the robot collecting each disk
         this step (-1 for none). Commands are clamped to the e-puck's +-6.24 rad/s.
-        Runs ``physics_kernel`` when numba is enabled, else ``physics``: the same numbers
-        (rigid contacts: always ``physics`` with ``contacts_rigid``)."""
-        if numba_enabled() and self.scenario.physics.contacts == "kinematic":
-            from .act.physics_kernel import act_on
-            return act_on(self.state, command, self.scenario)
+        New pose and wheel arrays: an observation keeps the ones it was made from."""
         sc, s = self.scenario, self.state
-        command = np.clip(command, -epuck.MAX_WHEEL_SPEED, epuck.MAX_WHEEL_SPEED)
-        h = self.dt / sc.physics.substeps
-        for _ in range(sc.physics.substeps):
-            s.wheels = np.clip(motor_response(s.wheels, command, h, sc.physics),
-                               -epuck.MAX_WHEEL_SPEED, epuck.MAX_WHEEL_SPEED)  # ulp safety
-            s.poses = self.contacts.move(s.poses, s.wheels, h)
-        newly = collect_disks(s.poses, s.disks_xy, s.collected_by, sc.disks.collect_radius)
-        hit = newly >= 0
-        s.collected_by = np.where(hit, newly, s.collected_by).astype(np.int32)
-        s.collected_step = np.where(hit, s.step, s.collected_step).astype(np.int32)
+        prm = act_params(sc.physics, sc.robots.radius, sc.arena.half,
+                         sc.disks.collect_radius)
+        s.poses, s.wheels = s.poses.copy(), s.wheels.copy()
+        newly = np.empty(s.collected_by.shape, dtype=np.int64)
+        act_batch(s.arrays(), np.ascontiguousarray(command, dtype=np.float64), s.step, prm,
+                  newly, self.contacts)
         return newly
 
     def step(self) -> Observation:

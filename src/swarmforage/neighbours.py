@@ -1,84 +1,110 @@
-"""Which pairs of robots (or of robots and disks) are close enough to interact: the numpy
-path's neighbour search (proximity, contacts, collection). The compiled kernels search with
-``cells_kernel``'s cell lists, which give the same pairs in the same order, and
-``metrics.aggregated_robots`` tests all pairs of its end-of-trial poses itself.
+"""Which robots (or robots and disks) are close enough to interact, for the compiled
+stages (proximity, contacts, collection, the camera's culling): cell lists.
 
 Sensing, contacts and collection only need pairs within a short reach (proximity: 0.11 m,
-contacts: one body diameter, collection: 5 cm), so they ask for those pairs instead of
-computing all N^2 geometry. Small swarms use the dense all-pairs test (fastest there);
-larger ones a cell list: points are binned into square cells of side >= ``reach`` and only
-the 3 x 3 cells around each point are searched, so the work grows as N, not N^2. Both
-return the same pairs in the same (lexicographic) order, which callers rely on to
-accumulate floating-point sums in a fixed order.
+contacts: one body diameter, collection: 5 cm), so they ask for those instead of computing
+all N^2 geometry. Small swarms (up to ``DENSE_LIMIT``) test every pair (fastest there);
+larger ones bin one trial's points into square cells of side >= the reach and search only
+the 3 x 3 cells around a point, so the work grows as N, not N^2. Both give neighbours in
+increasing index order, which callers rely on to accumulate floating-point sums in a fixed
+order. ``metrics.aggregated_robots`` tests all pairs of its end-of-trial poses itself.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-#: Below this many points per trial the dense test is faster than binning.
+from .accel import load_numba
+
+nb = load_numba()
+
+#: Swarms up to this size search pairs densely; larger ones use a cell list.
 DENSE_LIMIT = 64
 
-
-def pairs_within(xy: np.ndarray, reach: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Ordered pairs ``(b, i, j)``, ``i != j``, of robots of the same trial whose centres are
-    at most ``reach`` apart, sorted by (b, i, j). ``xy``: ``(B, N, 2)``. Each unordered pair
-    appears twice."""
-    n = xy.shape[1]
-    if n < 2:
-        empty = np.empty(0, dtype=np.intp)
-        return empty, empty, empty
-    if n <= DENSE_LIMIT:
-        delta = xy[:, :, None, :] - xy[:, None, :, :]
-        close = (delta[..., 0] ** 2 + delta[..., 1] ** 2) <= reach * reach
-        close[:, np.arange(n), np.arange(n)] = False
-        return np.nonzero(close)
-    b, i, j = pairs_between(xy, xy, reach)
-    keep = i != j
-    return b[keep], i[keep], j[keep]
+_jit = nb.njit(cache=True, error_model="numpy")
 
 
-def pairs_between(a: np.ndarray, b: np.ndarray, reach: float
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Pairs ``(t, i, j)``: point ``i`` of ``a`` ``(B, N, 2)`` and point ``j`` of ``b``
-    ``(B, M, 2)`` of the same trial ``t`` at most ``reach`` apart (squared distances
-    compared, as the dense test does), sorted by (t, i, j)."""
-    batch, n = a.shape[:2]
-    m = b.shape[1]
-    if n == 0 or m == 0:
-        empty = np.empty(0, dtype=np.intp)
-        return empty, empty, empty
-    lo = np.minimum(a.reshape(-1, 2).min(axis=0), b.reshape(-1, 2).min(axis=0))
-    span = np.maximum(a.reshape(-1, 2).max(axis=0), b.reshape(-1, 2).max(axis=0)) - lo
-    side = int(min(np.ceil(max(span.max(), reach) / max(reach, 1e-12)),
-                   2 * np.sqrt(max(n, m)) + 1))
-    size = max(span.max() / side, reach) * (1 + 1e-9)
+@_jit
+def grid(xy, cell):
+    """Cell list of one trial's points ``(N, 2)``: (origin x, origin y, size, cells per
+    side, start, index); ``index`` lists the points cell by cell, in increasing order."""
+    n = xy.shape[0]
+    x0, y0, x1, y1 = np.inf, np.inf, -np.inf, -np.inf
+    for i in range(n):
+        x0, x1 = min(x0, xy[i, 0]), max(x1, xy[i, 0])
+        y0, y1 = min(y0, xy[i, 1]), max(y1, xy[i, 1])
+    span = max(x1 - x0, y1 - y0, cell)
+    side = max(1, min(int(span / cell), int(2 * math.sqrt(n)) + 1))
+    size = max(span / side, cell) * (1 + 1e-9)
+    start = np.zeros(side * side + 1, np.int64)
+    where = np.empty(n, np.int64)
+    for i in range(n):
+        c = (min(int((xy[i, 1] - y0) / size), side - 1) * side
+             + min(int((xy[i, 0] - x0) / size), side - 1))
+        where[i] = c
+        start[c + 1] += 1
+    for c in range(side * side):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    index = np.empty(n, np.int64)
+    for i in range(n):
+        index[fill[where[i]]] = i
+        fill[where[i]] += 1
+    return x0, y0, size, side, start, index
 
-    def cell_of(p: np.ndarray) -> np.ndarray:
-        return np.minimum(((p - lo) / size).astype(np.int64), side - 1)
 
-    ca, cb = cell_of(a), cell_of(b)
-    key_b = (np.arange(batch)[:, None] * side + cb[..., 1]) * side + cb[..., 0]
-    order = np.argsort(key_b.ravel(), kind="stable")
-    sorted_keys = key_b.ravel()[order]
-    ts, i_s, js = [], [], []
-    trial = np.repeat(np.arange(batch), n)
-    point = np.tile(np.arange(n), batch)
-    for dy in (-1, 0, 1):
-        for dx in (-1, 0, 1):
-            gx, gy = ca[..., 0].ravel() + dx, ca[..., 1].ravel() + dy
-            inside = (gx >= 0) & (gx < side) & (gy >= 0) & (gy < side)
-            key = (trial * side + gy) * side + gx
-            first = np.searchsorted(sorted_keys, key, side="left")
-            count = np.where(inside, np.searchsorted(sorted_keys, key, side="right") - first, 0)
-            owner = np.repeat(np.arange(trial.size), count)
-            pos = first[owner] + (np.arange(owner.size) - (np.cumsum(count) - count)[owner])
-            ts.append(trial[owner])
-            i_s.append(point[owner])
-            js.append(order[pos] % m)
-    t, i, j = np.concatenate(ts), np.concatenate(i_s), np.concatenate(js)
-    delta = a[t, i] - b[t, j]
-    close = (delta[:, 0] ** 2 + delta[:, 1] ** 2) <= reach * reach
-    t, i, j = t[close], i[close], j[close]
-    sort = np.lexsort((j, i, t))
-    return t[sort], i[sort], j[sort]
+@_jit
+def maybe_grid(xy, cell, dense):
+    """``grid`` of the points, or a one-cell stand-in where the dense test is used."""
+    if dense:
+        return 0.0, 0.0, 1.0, 1, np.zeros(2, np.int64), np.zeros(0, np.int64)
+    return grid(xy, cell)
+
+
+@_jit
+def sort_ascending(out, n):
+    """Insertion sort of ``out[:n]`` in place (short lists, mostly in order already)."""
+    for a in range(1, n):
+        v = out[a]
+        k = a - 1
+        while k >= 0 and out[k] > v:
+            out[k + 1] = out[k]
+            k -= 1
+        out[k + 1] = v
+
+
+@_jit
+def near(out, xy, px, py, skip, grid, reach2, dense):
+    """Fill ``out`` with the points of ``xy`` (other than index ``skip``) within
+    sqrt(``reach2``) of ``(px, py)``, in increasing order; return their number. The
+    squared distance is computed as ``(px - x)^2 + (py - y)^2``."""
+    count = 0
+    if dense:
+        for j in range(xy.shape[0]):
+            dx, dy = px - xy[j, 0], py - xy[j, 1]
+            if j != skip and dx * dx + dy * dy <= reach2:
+                out[count] = j
+                count += 1
+        return count
+    x0, y0, size, side, start, index = grid
+    gx = min(max(int((px - x0) / size), 0), side - 1)
+    gy = min(max(int((py - y0) / size), 0), side - 1)
+    for cy in range(max(gy - 1, 0), min(gy + 2, side)):
+        for cx in range(max(gx - 1, 0), min(gx + 2, side)):
+            c = cy * side + cx
+            for k in range(start[c], start[c + 1]):
+                j = index[k]
+                dx, dy = px - xy[j, 0], py - xy[j, 1]
+                if j != skip and dx * dx + dy * dy <= reach2:
+                    out[count] = j
+                    count += 1
+    sort_ascending(out, count)
+    return count
+
+
+@_jit
+def neighbours(out, xy, i, grid, reach2, dense):
+    """:func:`near` for robot ``i`` itself: the other robots within reach."""
+    return near(out, xy, xy[i, 0], xy[i, 1], i, grid, reach2, dense)

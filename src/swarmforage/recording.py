@@ -22,6 +22,7 @@ from .atomic import write_atomic
 from .sense.camera.spec import BlobObservation
 from .errors import ConfigError
 from .scenario import MAX_TRIALS
+from .sense.proximity import sensor_angles
 
 if TYPE_CHECKING:
     from .scenario import Scenario
@@ -103,7 +104,6 @@ def scene_meta(scenario: "Scenario", round_number: int,
                state_names: Sequence[str]) -> dict:
     """The JSON-able facts a viewer needs to draw a recording without its scenario file:
     arena, bodies, state names, the proximity ring and the camera's field of view."""
-    from .sense.proximity import sensor_angles  # late: proximity imports the scenario module
     cam, prox = scenario.camera, scenario.proximity
     return {
         "scenario": scenario.name, "round": round_number, "dt": scenario.physics.dt,

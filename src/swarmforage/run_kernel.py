@@ -3,8 +3,8 @@ of every trial, with no return to Python between steps.
 
 ``engine.Simulation.run`` uses it when numba is enabled and the batch runs the paper's
 controller (``marconi2019``) with the fast camera and no stage timer: the per-step kernels
-(``proximity_kernel``, ``camera.fast_kernel``, ``controllers.marconi_kernel``,
-``physics_kernel``) are called trial by trial, step by step, in the engine's order, so
+(``sense.proximity``, ``camera.fast_kernel``, ``controllers.marconi_kernel``,
+``act``) are called trial by trial, step by step, in the engine's order, so
 every number, recordings included, is the one the step-by-step path computes
 (``tests/test_run_kernel.py`` compares whole runs bit for bit). What it saves is the
 engine's per-step Python (about 40 us a step) and most parallel regions: trials are
@@ -22,8 +22,10 @@ import numpy as np
 from .accel import load_numba, parallel_enabled
 from .sense.camera import driver as camera
 from .controllers.marconi_kernel import decide_robot
-from .act.physics_kernel import act_trial
-from .sense.proximity_kernel import read_robot, read_trial, trial_grid
+from .act import ActParams, act_params, act_trial
+from .sense.proximity import (ProximityParams, proximity_params, read_robot, read_trial,
+                              trial_grid)
+from .world import World
 
 nb = load_numba()
 
@@ -63,8 +65,8 @@ def _end_step(b, k, step, world, command, k_prm, newly, prox, blobs, record, cou
     contacts, collection), count the disks collected (``counts[b, k]``)."""
     poses, wheels, disks, collected_by, collected_step, state = world
     _record(b, step, record, poses, wheels, state, prox, blobs)
-    act_trial(b, poses, wheels, command, disks, collected_by, collected_step, step, k_prm,
-              newly)
+    act_trial(b, World(poses, wheels, disks, collected_by, collected_step), command, step,
+              k_prm, newly)
     total = 0
     for d in range(disks.shape[1]):
         total += collected_by[b, d] >= 0
@@ -77,7 +79,7 @@ def _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs
     """Steps ``first .. first + steps - 1`` of trial ``b``: sense, decide, record, act,
     count. Every array is the whole batch's; the trial reads and writes its own rows."""
     poses, _, disks, collected_by, _, state = world
-    angles, q_prm, c_prm, parts, tables = sensing
+    q_prm, c_prm, parts, tables = sensing
     cam = (c_prm, parts, tables)
     dt, keys, flag, switch_time, phases, weights, w_stream, front_stream, k_prm = control
     prox, command, newly, collected = scratch
@@ -90,7 +92,7 @@ def _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs
     grids = camera.first_grids(b, poses, disks, cam)
     for k in range(steps):
         step = first + k
-        read_trial(b, poses, angles, q_prm, q_noise[k], prox, near)
+        read_trial(b, poses, q_prm, q_noise[k], prox, near)
         for d in range(n_disks):
             collected[b, d] = collected_by[b, d] >= 0
         bufs, grids = camera.observe_trial(b, poses, disks, collected, cam, blobs, bufs,
@@ -116,9 +118,13 @@ def run_serial(first, steps, world, sensing, control, q_noise, scratch, blobs, c
 def run_parallel(first, steps, world, sensing, control, q_noise, scratch, blobs, counts,
                  record):
     """:func:`_run_trial` for every trial, trials spread over numba's threads."""
+    # a record (NamedTuple) inside a tuple cannot enter a prange body (numba): its fields
+    # go in as a plain tuple, and the record is rebuilt there
+    q_fields, cam = sensing[0][:], sensing[1:]
+    k_fields, rules = control[-1][:], control[:-1]
     for b in nb.prange(world[0].shape[0]):
-        _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs, counts,
-                   record)
+        _run_trial(b, first, steps, world, (ProximityParams(*q_fields),) + cam,
+                   rules + (ActParams(*k_fields),), q_noise, scratch, blobs, counts, record)
 
 
 @nb.njit(cache=True, error_model="numpy", parallel=True)
@@ -129,7 +135,7 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
     robot's sensing and decision read the state only), its act stage on one (contacts
     couple the robots)."""
     poses, _, disks, collected_by, _, state = world
-    angles, q_prm, c_prm, parts, tables = sensing
+    q_prm, c_prm, parts, tables = sensing
     cam = (c_prm, parts, tables)
     dt, keys, flag, switch_time, phases, weights, w_stream, front_stream, k_prm = control
     prox, command, newly, collected = scratch
@@ -138,6 +144,7 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
     batch, robots, n_disks = poses.shape[0], poses.shape[1], disks.shape[1]
     chunks = min(robots, chunks)
     kept_grids = camera.first_grids(0, poses, disks, cam)  # one trial: disks kept
+    q_fields = q_prm[:]  # rebuilt in the prange body (see run_parallel)
     for k in range(steps):
         step = first + k
         phase = 0 if step * dt <= switch_time else 1  # Behaviour state (lines 127-129)
@@ -153,12 +160,12 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
                 for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
                     camera.robot_normals(normals, p, cam, i)
             for chunk in nb.prange(chunks):
+                q = ProximityParams(*q_fields)
                 near = np.empty(robots, np.int64)
-                trig = np.empty((angles.shape[0], 6))
+                trig = np.empty((q.angles.shape[0], 6))
                 bufs, rows = camera.new_scratch(cam, n_disks, robots)
                 for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
-                    read_robot(b, i, poses, angles, q_prm, q_noise[k], prox, near, xy, grid,
-                               trig)
+                    read_robot(b, i, poses, q, q_noise[k], prox, near, xy, grid, trig)
                     bufs = camera.observe_view(i, p, d_, c, cam, normals, rows, grids,
                                                bufs, out)
                     decide_robot(b, i, prox, valid, size, orient, xs, ys, colour, weight,
@@ -195,17 +202,16 @@ def supports(sim) -> bool:
 def advance(sim, steps: int, progress=None) -> None:
     """Advance ``sim`` (a ``Simulation`` that :func:`supports` accepts) by ``steps`` steps,
     exactly as that many ``sim.step()`` calls would."""
-    from .act import physics_kernel
-    from .sense.proximity import kernel_params, sensor_noise
+    from .sense.proximity import sensor_noise
     sc, s, ctrl = sim.scenario, sim.state, sim.controller
     batch, robots = s.poses.shape[:2]
     noisy = sc.proximity.noise_std > 0
     no_detection = sc.proximity.no_detection
-    sensing = (*kernel_params(sc.proximity, sc.arena.half, sc.robots.radius, noisy),
+    sensing = (proximity_params(sc.proximity, sc.arena.half, sc.robots.radius),
                *sim.camera.kernel_inputs(sc.disks.radius, sc.disks.height, sc.robots.radius))
     control = (sim.dt, *ctrl.run_kernel_inputs(no_detection),
-               physics_kernel.params(sc.physics, sc.robots.radius, sc.arena.half,
-                                     sc.disks.collect_radius))
+               act_params(sc.physics, sc.robots.radius, sc.arena.half,
+                          sc.disks.collect_radius))
     for name in ("poses", "wheels", "disks_xy"):
         setattr(s, name, np.ascontiguousarray(getattr(s, name), dtype=np.float64))
     s.controller_state = np.ascontiguousarray(s.controller_state, dtype=np.int8)

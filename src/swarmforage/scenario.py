@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from . import epuck
+from .act.contacts import rigid_contacts_class
 from .sense.camera.spec import CameraSpec
 from .errors import ConfigError, read_user_text
 from .layout import (MAX_COVER, ROBOT_GAP, disk_room, random_disks, random_poses,
@@ -167,7 +168,6 @@ class PhysicsSpec:
 
     def check(self, key: str) -> None:
         if self.contacts == "rigid":
-            from .act.physics import rigid_contacts_class  # late import: physics needs scenario
             rigid_contacts_class(f"{key}.contacts" if key else "contacts")
 
 

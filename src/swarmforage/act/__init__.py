@@ -1,0 +1,185 @@
+"""Act: wheel motors, unicycle motion, contacts with walls and robots, disk collection.
+
+Robots are discs of one radius in a square arena. Disks on the floor never collide with
+anything; they are collected when a robot centre comes within the collection radius
+(``task.collection``). Each concern has its module: ``motors`` (the motor models),
+``motion`` (exact arcs), ``contacts`` (kinematic contacts; how the stage is chosen),
+``rigid`` (the pymunk stage). :func:`act_batch` is the one dispatch point: kinematic
+batches run :func:`act_trial` compiled, rigid ones the Python stage.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import TYPE_CHECKING, NamedTuple
+
+import numpy as np
+
+from .. import epuck
+from ..accel import load_numba, parallel_enabled
+from ..task.collection import collect
+from .contacts import (OVERLAP_TOLERANCE, PUSH_ITERATIONS, KinematicContacts, make_contacts,
+                       resolve)
+from .motion import arc
+from .motors import MOTOR_MODELS, wheel_speed
+
+if TYPE_CHECKING:
+    from ..scenario import PhysicsSpec
+    from ..world import World
+
+nb = load_numba()
+
+__all__ = ["ActParams", "act_params", "act_trial", "act_batch", "make_contacts",
+           "KinematicContacts", "OVERLAP_TOLERANCE", "PUSH_ITERATIONS", "PARALLEL_ROBOTS"]
+
+#: Robots in a batch from which the kinematic stage runs trials in parallel: on a busy
+#: machine a parallel region waits for every thread, so small batches stay on one.
+PARALLEL_ROBOTS = 2000
+
+_jit = nb.njit(cache=True, error_model="numpy")
+
+
+class ActParams(NamedTuple):
+    """The act stage's scalars (:func:`act_params`)."""
+
+    #: Sub-step [s]: ``physics.dt / physics.substeps``.
+    h: float
+    #: Sub-steps per control step (``physics.substeps``).
+    substeps: int
+    #: Motor model code (``motors.MOTOR_MODELS`` index of ``physics.motor``).
+    motor: int
+    #: Lag motor's factor per sub-step, ``exp(-h / physics.motor_time_constant)``.
+    lag: float
+    #: Limited motor's bound [rad/s] per sub-step: ``physics.max_wheel_acceleration * h``.
+    accel: float
+    #: Robot body radius [m] (``robots.radius``).
+    radius: float
+    #: Half the arena side [m] (``arena.half``).
+    half: float
+    #: Squared collection radius [m^2] (``disks.collect_radius ** 2``).
+    collect2: float
+    #: Wheel speed limit [rad/s] (``epuck.MAX_WHEEL_SPEED``).
+    max_wheel: float
+    #: Wheel radius [m] (``epuck.WHEEL_RADIUS``).
+    wheel_radius: float
+    #: Distance between the wheels [m] (``epuck.WHEEL_DISTANCE``).
+    wheel_distance: float
+    #: Overlap [m] tolerated after contact resolution (``contacts.OVERLAP_TOLERANCE``).
+    tolerance: float
+    #: Push iterations of contact resolution (``contacts.PUSH_ITERATIONS``).
+    iterations: int
+
+
+@functools.lru_cache(maxsize=32)
+def act_params(ph: PhysicsSpec, radius: float, half: float, collect_radius: float
+               ) -> ActParams:
+    """The :class:`ActParams` of physics ``ph``, body ``radius`` [m], arena ``half`` side
+    [m] and ``collect_radius`` [m]; cached (they change only with the scene)."""
+    h = ph.dt / ph.substeps
+    return ActParams(
+        h=h, substeps=int(ph.substeps), motor=MOTOR_MODELS.index(ph.motor),
+        lag=float(np.exp(-h / ph.motor_time_constant)),
+        accel=float(ph.max_wheel_acceleration * h), radius=float(radius), half=float(half),
+        collect2=float(collect_radius ** 2), max_wheel=float(epuck.MAX_WHEEL_SPEED),
+        wheel_radius=float(epuck.WHEEL_RADIUS), wheel_distance=float(epuck.WHEEL_DISTANCE),
+        tolerance=OVERLAP_TOLERANCE, iterations=PUSH_ITERATIONS)
+
+
+@_jit
+def _motors(b, wheels, command, prm):
+    """Trial ``b``'s wheel speeds one sub-step on, in place."""
+    for i in range(wheels.shape[1]):
+        for side in range(2):
+            wheels[b, i, side] = wheel_speed(wheels[b, i, side], command[b, i, side],
+                                             prm.motor, prm.lag, prm.accel, prm.max_wheel)
+
+
+@_jit
+def _collect_trial(b, disks, collected_by, collected_step, step, prm, newly, xy, near):
+    """Trial ``b``'s collection from its robots' positions ``xy`` ``(N, 2)``."""
+    collect(xy, disks[b], collected_by[b], collected_step[b], step, prm.collect2, newly[b],
+            near)
+
+
+@_jit
+def _act(b, poses, wheels, disks, collected_by, collected_step, command, step, prm, newly):
+    """:func:`act_trial` on the world's arrays (what a parallel loop can pass)."""
+    n = poses.shape[1]
+    previous = np.empty((n, 2))
+    xy = np.empty((n, 2))
+    near = np.empty(max(n, 1), np.int64)
+    push, stuck = np.empty((n, 2)), np.empty(n, np.bool_)
+    for _ in range(prm.substeps):
+        _motors(b, wheels, command, prm)
+        for i in range(n):
+            x, y, th = arc(poses[b, i, 0], poses[b, i, 1], poses[b, i, 2], wheels[b, i, 0],
+                           wheels[b, i, 1], prm.h, prm.wheel_radius, prm.wheel_distance)
+            previous[i, 0], previous[i, 1] = poses[b, i, 0], poses[b, i, 1]
+            xy[i, 0], xy[i, 1] = x, y
+            poses[b, i, 2] = th
+        resolve(previous, xy, prm.radius, prm.half, prm.tolerance, prm.iterations, near,
+                push, stuck)
+        for i in range(n):
+            poses[b, i, 0], poses[b, i, 1] = xy[i, 0], xy[i, 1]
+    _collect_trial(b, disks, collected_by, collected_step, step, prm, newly, xy, near)
+
+
+@_jit
+def act_trial(b, world, command, step, prm, newly):
+    """The kinematic act stage of trial ``b`` of ``world`` (a :class:`~swarmforage.world.
+    World`), in place: per sub-step the motors, every robot's arc, contacts; then the
+    disks collected at ``step`` (``newly[b]``: the robot collecting each disk, -1)."""
+    _act(b, world.poses, world.wheels, world.disks_xy, world.collected_by,
+         world.collected_step, command, step, prm, newly)
+
+
+@_jit
+def _act_serial(poses, wheels, disks, collected_by, collected_step, command, step, prm,
+                newly):
+    for b in range(poses.shape[0]):
+        _act(b, poses, wheels, disks, collected_by, collected_step, command, step, prm,
+             newly)
+
+
+@nb.njit(cache=True, error_model="numpy", parallel=True)
+def _act_parallel(poses, wheels, disks, collected_by, collected_step, command, step, prm,
+                  newly):
+    for b in nb.prange(poses.shape[0]):
+        _act(b, poses, wheels, disks, collected_by, collected_step, command, step, prm,
+             newly)
+
+
+@_jit
+def _motors_batch(wheels, command, prm):
+    for b in range(wheels.shape[0]):
+        _motors(b, wheels, command, prm)
+
+
+@_jit
+def _collect_batch(poses, disks, collected_by, collected_step, step, prm, newly):
+    near = np.empty(max(poses.shape[1], 1), np.int64)
+    for b in range(poses.shape[0]):
+        _collect_trial(b, disks, collected_by, collected_step, step, prm, newly,
+                       poses[b, :, :2].copy(), near)
+
+
+def act_batch(world: World, command: np.ndarray, step: int, prm: ActParams,
+              newly: np.ndarray, contacts) -> None:
+    """One act stage (control step ``step``) for every trial of ``world``, in place:
+    wheels, poses, ``collected_by``, ``collected_step``; ``newly`` ``(B, D)`` int64 gets
+    the robot collecting each disk (-1). ``command``: ``(B, N, 2)`` float64 [rad/s];
+    ``contacts``: :func:`make_contacts`'s stage. Kinematic: compiled, trials on numba's
+    threads from ``PARALLEL_ROBOTS`` robots; rigid: per sub-step the motors, then
+    ``contacts.move``; then the collection."""
+    poses = world.poses
+    if isinstance(contacts, KinematicContacts):
+        big = poses.shape[0] * poses.shape[1] >= PARALLEL_ROBOTS
+        run = _act_parallel if big and parallel_enabled() else _act_serial
+        run(poses, world.wheels, world.disks_xy, world.collected_by, world.collected_step,
+            command, step, prm, newly)
+        return
+    for _ in range(prm.substeps):
+        _motors_batch(world.wheels, command, prm)
+        poses[...] = contacts.move(poses, world.wheels, prm.h)
+    _collect_batch(poses, world.disks_xy, world.collected_by, world.collected_step, step,
+                   prm, newly)

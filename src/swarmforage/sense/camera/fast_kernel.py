@@ -38,7 +38,7 @@ import numpy as np
 from llvmlite import ir
 
 from ...accel import load_numba
-from ...cells_kernel import sort_ascending
+from ...neighbours import sort_ascending
 
 nb = load_numba()
 cgutils, types = nb.core.cgutils, nb.types
