@@ -9,13 +9,14 @@ Each mutant is a textual patch (exact text -> replacement, every occurrence coun
 numba's on-disk cache, kept there too, spares the recompiles of unchanged kernels); the
 repository's files are never touched. The runner first checks that the tests pass on the
 unmutated copy, then runs, per mutant, only the tests named for it (``pytest -x``) and
-expects them to fail. A mutant that patches a ``*_kernel.py`` costs a numba compile of
-the kernels (about a minute on the CI machine); the others reuse the cache. Exit status:
+expects them to fail. A mutant that patches a compiled file (``accel.KERNEL_SOURCES``)
+costs a numba compile of the kernels (about a minute on the CI machine); the others reuse
+the cache. Exit status:
 0 when every mutant is killed, 1 when one survives, 2 on a patch that no longer applies
 (the source moved on: update the mutant's text).
 
-Patches change the numpy path and the kernel alike, so that the bit-identity tests of the
-two paths cannot be what kills them: each mutant is a consistent bug in the model, which
+Where a stage has a numpy path and a kernel, patches change both alike, so that the
+bit-identity tests of the two paths cannot be what kills them: each mutant is a consistent bug in the model, which
 only an independent oracle catches. docs/testing.md lists the mutants and their killers.
 """
 
@@ -65,34 +66,22 @@ MUTANTS = (
            (("sense/camera/appearance.py", "FRONT_LED_HEIGHT = 0.020", "FRONT_LED_HEIGHT = 0.025", 1),),
            (CAMERA_HAND,)),
     Mutant("push-apart-halved", "contacts push each robot by a quarter of the overlap",
-           (("act/physics.py", "unit * (0.5 * depth)", "unit * (0.25 * depth)", 1),
-            ("act/physics_kernel.py", "* (0.5 * depth)", "* (0.25 * depth)", 2)),
+           (("act/contacts.py", "* (0.5 * depth)", "* (0.25 * depth)", 2),),
            (ACT_HAND + "::test_a_robot_driving_into_another_pushes_it_by_half_the_overlap",)),
     Mutant("collect-le", "collection compares distance <= radius instead of <",
-           (("act/physics.py", "[:, 0] < limit", "[:, 0] <= limit", 1),
-            ("act/physics.py", "dist2 < limit", "dist2 <= limit", 4),
-            ("act/physics_kernel.py", "best_d2 < limit", "best_d2 <= limit", 1)),
+           (("task/collection.py", "best_d2 < limit", "best_d2 <= limit", 1),),
            (ACT_HAND + "::test_collection_radius_is_strict_and_exact",)),
     Mutant("collect-radius-plus-1mm", "the collection radius 1 mm too large",
-           (("act/physics.py", "limit = collect_radius ** 2",
-             "limit = (collect_radius + 0.001) ** 2", 1),
-            ("act/physics.py", "collect_radius * (1 + 1e-9)",
-             "(collect_radius + 0.001) * (1 + 1e-9)", 1),
-            ("act/physics_kernel.py", "prm[K_COLLECT2] = collect_radius ** 2",
-             "prm[K_COLLECT2] = (collect_radius + 0.001) ** 2", 1)),
+           (("act/__init__.py", "collect2=float(collect_radius ** 2)",
+             "collect2=float((collect_radius + 0.001) ** 2)", 1),),
            (ACT_HAND + "::test_collection_radius_is_strict_and_exact",)),
     Mutant("collect-radius-minus-1mm", "the collection radius 1 mm too small",
-           (("act/physics.py", "limit = collect_radius ** 2",
-             "limit = (collect_radius - 0.001) ** 2", 1),
-            ("act/physics_kernel.py", "prm[K_COLLECT2] = collect_radius ** 2",
-             "prm[K_COLLECT2] = (collect_radius - 0.001) ** 2", 1)),
+           (("act/__init__.py", "collect2=float(collect_radius ** 2)",
+             "collect2=float((collect_radius - 0.001) ** 2)", 1),),
            (ACT_HAND + "::test_collection_radius_is_strict_and_exact",)),
     Mutant("disk-recollectable", "a collected disk can be collected again",
-           (("act/physics.py", "np.where(close & (collected_by < 0), nearest, -1)",
-             "np.where(close, nearest, -1)", 1),
-            ("act/physics.py", "return np.where(collected_by < 0, newly, -1)", "return newly", 1),
-            ("act/physics_kernel.py", "if collected_by[k] >= 0:\n            continue",
-             "if collected_by[k] >= 0 and k < 0:\n            continue", 1)),
+           (("task/collection.py", "if collected_by[k] >= 0:\n            continue",
+             "if collected_by[k] >= 0 and k < 0:\n            continue", 1),),
            (ACT_HAND + "::test_a_collected_disk_keeps_its_collector_and_step",
             "tests/test_engine.py::test_crowded_invariants_and_collected_step")),
     Mutant("dfsm-obstacle-after-green",
@@ -152,7 +141,7 @@ MUTANTS = (
              "todo = tasks if overwrite else list(tasks)", 1),),
            ("tests/test_sweep_run.py::test_a_killed_sweep_resumes_to_the_uninterrupted_result",)),
     Mutant("proximity-noise-doubled", "the proximity noise's standard deviation doubled",
-           (("proximity.py", "return spec.noise_std * rng.normal(",
+           (("sense/proximity.py", "return spec.noise_std * rng.normal(",
              "return 2 * spec.noise_std * rng.normal(", 1),),
            ("tests/test_proximity.py::test_noise_standard_deviation_is_the_configured_one",)),
 )
