@@ -92,3 +92,24 @@ def test_noise_standard_deviation_is_the_configured_one():
     # steps and sensors draw independently (a repeated draw would correlate them)
     by_step = draws.reshape(10, -1)
     assert abs(np.corrcoef(by_step[0], by_step[1])[0, 1]) < 0.05
+
+
+def test_a_crowd_on_cell_lists_reads_what_each_robot_reads_among_its_neighbours():
+    """Over 64 robots the sensors pair robots through a cell list. A reading is a minimum
+    over the walls and the robots in reach, so each robot of a crowd must read exactly
+    what it reads in a small scene (paired densely) of itself and the robots within
+    sensing reach of it: a neighbour the cell list missed would change a reading."""
+    rng = np.random.default_rng(5)
+    robots, half = 120, 0.6
+    poses = np.concatenate([rng.uniform(-half, half, (1, robots, 2)),
+                            rng.uniform(-np.pi, np.pi, (1, robots, 1))], axis=-1)
+    crowd = read(poses[0], half=half)
+    reach = SPEC.ring_radius + SPEC.range + R
+    xy = poses[0, :, :2]
+    for i in range(robots):
+        close = np.hypot(*(xy - xy[i]).T) <= reach * (1 + 1e-9)
+        keep = np.r_[i, np.nonzero(close & (np.arange(robots) != i))[0]]
+        assert keep.size <= 64
+        alone = read(poses[0, keep], half=half)[0]
+        assert np.array_equal(crowd[i], alone), i
+    assert (crowd < SPEC.range).sum() > 100
