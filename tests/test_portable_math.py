@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pytest
 
 from swarmforage.portable_math import HUGE, TINY, arctan, atan
 

@@ -70,15 +70,13 @@ def test_noise_only_on_detections_and_seeded():
     assert np.all((out[..., 2:4] >= 0) & (out[..., 2:4] <= 0.04))
 
 
-@pytest.mark.parametrize("kernel", [False, True], ids=["numpy", "kernel"])
-def test_noise_standard_deviation_is_the_configured_one(kernel):
+def test_noise_standard_deviation_is_the_configured_one():
     """Sensors 3 and 4 of 1,000 robots facing a wall read 0.0212 m plus noise (clipping at 0
     and 0.04 m is 9 standard deviations away), over 10 steps: 20,000 draws. Their sample
     standard deviation has a relative standard error of 1/sqrt(2 x 20,000) = 0.5 %, so a
     3 % band is 6 standard errors wide (seeded: the numbers are fixed anyway), and a
     noise twice or half as strong, or a variance taken for a standard deviation, is far
     outside it. The mean is 0 within 5 standard errors."""
-    from swarmforage import accel
     std = 0.002
     spec = ProximitySpec(noise_std=std)
     x = 1.0 - 0.035 - 0.02
@@ -86,15 +84,32 @@ def test_noise_standard_deviation_is_the_configured_one(kernel):
     poses = np.tile([x, 0.0, 0.0], (robots, 1, 1))  # 1,000 trials of one robot
     exact = 1.0 - (x + 0.035 * np.cos(np.deg2rad(15)))
     rng = TrialRandom(np.arange(robots, dtype=np.uint64) + 7)
-    previous = accel.use_numba(kernel)
-    try:
-        draws = np.concatenate([read_proximity(poses, spec, 1.0, R, rng, step=k)[..., 2:4]
-                                .ravel() - exact for k in range(10)])
-    finally:
-        accel.use_numba(previous)
+    draws = np.concatenate([read_proximity(poses, spec, 1.0, R, rng, step=k)[..., 2:4]
+                            .ravel() - exact for k in range(10)])
     assert draws.size == 20_000 and abs(exact - 0.0212) < 0.0001
     assert np.std(draws, ddof=1) == pytest.approx(std, rel=0.03)
     assert abs(draws.mean()) < 5 * std / np.sqrt(draws.size)
     # steps and sensors draw independently (a repeated draw would correlate them)
     by_step = draws.reshape(10, -1)
     assert abs(np.corrcoef(by_step[0], by_step[1])[0, 1]) < 0.05
+
+
+def test_a_crowd_on_cell_lists_reads_what_each_robot_reads_among_its_neighbours():
+    """Over 64 robots the sensors pair robots through a cell list. A reading is a minimum
+    over the walls and the robots in reach, so each robot of a crowd must read exactly
+    what it reads in a small scene (paired densely) of itself and the robots within
+    sensing reach of it: a neighbour the cell list missed would change a reading."""
+    rng = np.random.default_rng(5)
+    robots, half = 120, 0.6
+    poses = np.concatenate([rng.uniform(-half, half, (1, robots, 2)),
+                            rng.uniform(-np.pi, np.pi, (1, robots, 1))], axis=-1)
+    crowd = read(poses[0], half=half)
+    reach = SPEC.ring_radius + SPEC.range + R
+    xy = poses[0, :, :2]
+    for i in range(robots):
+        close = np.hypot(*(xy - xy[i]).T) <= reach * (1 + 1e-9)
+        keep = np.r_[i, np.nonzero(close & (np.arange(robots) != i))[0]]
+        assert keep.size <= 64
+        alone = read(poses[0, keep], half=half)[0]
+        assert np.array_equal(crowd[i], alone), i
+    assert (crowd < SPEC.range).sum() > 100

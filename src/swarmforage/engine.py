@@ -16,7 +16,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from . import sense
-from .act.physics import make_contacts
+from .act import make_contacts
 from .controllers import Action, ControllerContext, Observation, build_controller
 from .errors import ControllerError
 from .recording import Recorder, RecordSpec, scene_meta
@@ -106,10 +106,8 @@ class Simulation:
                               else np.asarray(trial_ids))
         sc, batch = self.scenario, self.seeds.size
         self.state: WorldState = initial_state(sc, self.round_number, batch)
-        #: The rigid-contacts stage (a Python stage), or None: the compiled kinematic one.
-        self.contacts = (make_contacts(sc.physics, self.state.poses, sc.robots.radius,
-                                       sc.arena.half)
-                         if sc.physics.contacts == "rigid" else None)
+        self.contacts = make_contacts(sc.physics, self.state.poses, sc.robots.radius,
+                                      sc.arena.half)
         self.rng = TrialRandom(self.seeds.astype(np.uint64))
         n = self.state.poses.shape[1]
         context = ControllerContext(batch=batch, robots=n, dt=self.dt,
@@ -122,7 +120,7 @@ class Simulation:
         self.recorder = (Recorder(self.record_spec, batch) if self.record_spec is not None
                          else None)
         self._stepper = Stepper(self)
-        self._readings = sense.allocate(batch, n, self._stepper.proximity[0].size,
+        self._readings = sense.allocate(batch, n, self._stepper.proximity.angles.size,
                                         sc.camera.max_blobs, self.world.wheels)
         return self.sense()
 

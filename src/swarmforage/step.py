@@ -14,7 +14,7 @@ Two loops compose the same stage functions in that order:
   an action given from outside (``Simulation.step(action)``), rigid contacts, the
   reference camera or a stage timer: each stage over the whole batch.
 
-Both give the same bits (``tests/test_run_kernel.py``).
+Both give the same bits (``tests/test_step.py``).
 """
 
 from __future__ import annotations
@@ -24,16 +24,13 @@ from collections.abc import Callable
 
 import numpy as np
 
-from . import epuck, sense
+from . import sense
 from .accel import jit, jit_parallel, load_numba, parallel_enabled
-from .act import physics_kernel
-from .act.physics import collect_disks, motor_response
-from .act.physics_kernel import act_trial
+from .act import act_batch, act_params, act_trial
 from .controllers.compiled import CompiledController, decide
 from .recording import record_block, record_trial, recorded_frames
-from .sense import proximity_kernel
+from .sense import proximity
 from .sense.camera import driver as camera
-from .sense.proximity import sensor_noise
 
 nb = load_numba()
 
@@ -59,8 +56,7 @@ def conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm,
     """The rest of trial ``b``'s step once every robot has decided: record, act (motors,
     motion, contacts, collection), count the disks collected into ``counts[b, k]``."""
     record_trial(b, step, record, world, obs, blob_floats, state)
-    act_trial(b, world.poses, world.wheels, command, world.disks_xy, world.collected_by,
-              world.collected_step, step, act_prm, newly)
+    act_trial(b, world, command, step, act_prm, newly)
     total = 0
     for d in range(world.collected_by.shape[1]):
         total += world.collected_by[b, d] >= 0
@@ -68,7 +64,7 @@ def conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm,
 
 
 @jit
-def run_trial(b, first, steps, dt, world, obs, blob_floats, angles, q_prm, noise, cam, ctl,
+def run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
               memory, keys, state, command, act_prm, newly, collected, record, counts):
     """Steps ``first .. first + steps - 1`` of trial ``b``. Every array is the whole
     batch's; the trial reads and writes its own rows. ``noise[k]``: the sensor noise of
@@ -83,32 +79,32 @@ def run_trial(b, first, steps, dt, world, obs, blob_floats, angles, q_prm, noise
         decide_trial(b, step, dt, ctl, obs, memory, keys, command, state)
         conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm, newly,
                        record, counts)
-        bufs, grids = sense.sense_trial(b, world, obs, blob_floats, angles, q_prm, noise[k],
-                                        cam, collected, near, bufs, rows, grids, steady)
+        bufs, grids = sense.sense_trial(b, world, obs, blob_floats, prox, noise[k], cam,
+                                        collected, near, bufs, rows, grids, steady)
 
 
 @jit
-def run_serial(first, steps, dt, world, obs, blob_floats, angles, q_prm, noise, cam, ctl,
+def run_serial(first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
                memory, keys, state, command, act_prm, newly, collected, record, counts):
     """:func:`run_trial` for every trial, one after the other."""
     for b in range(world.poses.shape[0]):
-        run_trial(b, first, steps, dt, world, obs, blob_floats, angles, q_prm, noise, cam,
+        run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam,
                   ctl, memory, keys, state, command, act_prm, newly, collected, record,
                   counts)
 
 
 @jit_parallel
-def run_parallel(first, steps, dt, world, obs, blob_floats, angles, q_prm, noise, cam, ctl,
+def run_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
                  memory, keys, state, command, act_prm, newly, collected, record, counts):
     """:func:`run_trial` for every trial, trials spread over numba's threads."""
     for b in nb.prange(world.poses.shape[0]):
-        run_trial(b, first, steps, dt, world, obs, blob_floats, angles, q_prm, noise, cam,
+        run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam,
                   ctl, memory, keys, state, command, act_prm, newly, collected, record,
                   counts)
 
 
 @jit_parallel
-def run_robots_parallel(first, steps, dt, world, obs, blob_floats, angles, q_prm, noise, cam,
+def run_robots_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, cam,
                         ctl, memory, keys, state, command, act_prm, newly, collected, record,
                         counts, chunks):
     """:func:`run_trial`'s steps for a batch of few, large trials: each robot's sensing and
@@ -131,7 +127,7 @@ def run_robots_parallel(first, steps, dt, world, obs, blob_floats, angles, q_prm
             conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm,
                            newly, record, counts)
             sense.collected_of(b, world.collected_by, collected)
-            xy, grid = proximity_kernel.trial_grid(b, poses, q_prm)
+            xy, grid = proximity.trial_grid(b, poses, prox)
             p, d_, c, out, grids, normals = camera.trial_views(b, poses, disks, collected,
                                                                cam, blobs, kept_grids,
                                                                batch == 1)
@@ -140,11 +136,11 @@ def run_robots_parallel(first, steps, dt, world, obs, blob_floats, angles, q_prm
                     camera.robot_normals(normals, p, cam, i)
             for chunk in nb.prange(chunks):
                 near = np.empty(robots, np.int64)
-                trig = np.empty((angles.shape[0], 6))
+                trig = np.empty((prox.angles.shape[0], 6))
                 bufs, rows = camera.new_scratch(cam, n_disks, robots)
                 for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
-                    proximity_kernel.read_robot(b, i, poses, angles, q_prm, noise[k],
-                                                obs.proximity, near, xy, grid, trig)
+                    proximity.read_robot(b, i, poses, prox, noise[k], obs.proximity, near,
+                                         xy, grid, trig)
                     bufs = camera.observe_view(i, p, d_, c, cam, normals, rows, grids,
                                                bufs, out)
                     if k + 1 < steps:
@@ -196,10 +192,10 @@ class Stepper:
     def __init__(self, sim) -> None:
         sc = sim.scenario
         self.sim = sim
-        self.noisy = sc.proximity.noise_std > 0
-        self.proximity = proximity_inputs(sc)
-        self.act_prm = physics_kernel.params(sc.physics, sc.robots.radius, sc.arena.half,
-                                             sc.disks.collect_radius)
+        self.proximity = proximity.proximity_params(sc.proximity, sc.arena.half,
+                                                    sc.robots.radius)
+        self.act_prm = act_params(sc.physics, sc.robots.radius, sc.arena.half,
+                                  sc.disks.collect_radius)
 
     # one step from Python ------------------------------------------------------------
     def sense(self, timer=None) -> None:
@@ -233,25 +229,10 @@ class Stepper:
         """The act stage on ``wheels``; returns ``(B, D)`` the robot collecting each disk
         this step (-1 for none)."""
         sim = self.sim
-        world, step = sim.world, sim.state.step
-        wheels = np.ascontiguousarray(wheels, dtype=np.float64)
+        world = sim.world
         newly = np.empty(world.collected_by.shape, np.int64)
-        if sim.contacts is None:
-            physics_kernel.act(world.poses, world.wheels, wheels, world.disks_xy,
-                               world.collected_by, world.collected_step, step, self.act_prm,
-                               newly)
-            return newly
-        sc, s = sim.scenario, sim.state
-        command = np.clip(wheels, -epuck.MAX_WHEEL_SPEED, epuck.MAX_WHEEL_SPEED)
-        h = sim.dt / sc.physics.substeps
-        for _ in range(sc.physics.substeps):
-            s.wheels[:] = np.clip(motor_response(s.wheels, command, h, sc.physics),
-                                  -epuck.MAX_WHEEL_SPEED, epuck.MAX_WHEEL_SPEED)
-            s.poses[:] = sim.contacts.move(s.poses, s.wheels, h)
-        newly = collect_disks(s.poses, s.disks_xy, s.collected_by, sc.disks.collect_radius)
-        hit = newly >= 0
-        s.collected_by[hit] = newly[hit]
-        s.collected_step[hit] = step
+        act_batch(world, np.ascontiguousarray(wheels, dtype=np.float64), sim.state.step,
+                  self.act_prm, newly, sim.contacts)
         return newly
 
     # many steps in compiled calls -------------------------------------------------------
@@ -264,14 +245,14 @@ class Stepper:
         obs = readings.observation
         slots = obs.blob_valid.shape[1:]
         cam = sense.camera_inputs(sim.camera, sim.scenario)
-        angles, q_prm = self.proximity
+        prox = self.proximity
         scratch = (np.empty((batch, robots, 2)), np.empty(world.collected_by.shape, np.int64),
                    np.empty(world.collected_by.shape, np.bool_))
         state = np.ascontiguousarray(s.controller_state, dtype=np.int8)
         s.controller_state = state
         run = _pick_loop(batch, robots)
         # sensor noise is drawn ahead for a whole call: at most NOISE_FLOATS of it
-        per_call = (max(1, NOISE_FLOATS // (batch * robots * angles.size)) if self.noisy
+        per_call = (max(1, NOISE_FLOATS // (batch * robots * prox.angles.size)) if prox.noisy
                     else CHUNK_STEPS)
         done = 0
         while done < steps:
@@ -279,13 +260,13 @@ class Stepper:
             first = s.step
             noise = (np.stack([self.noise(step) for step in range(first + 1,
                                                                   first + chunk + 1)])
-                     if self.noisy else np.zeros((chunk, 0, 0, 0)))
+                     if self.proximity.noisy else np.zeros((chunk, 0, 0, 0)))
             counts = np.empty((batch, chunk), sim.counts.dtype)
             record, times = record_block(sim.recorder, batch, first, chunk, slots)
             command, newly, collected = scratch
-            run(first, chunk, sim.dt, world, obs, readings.blob_floats, angles, q_prm, noise,
-                cam, ctl.params(), ctl.memory, ctl.context.rng.keys, state, command,
-                self.act_prm, newly, collected, record, counts)
+            run(first, chunk, sim.dt, world, obs, readings.blob_floats, prox, noise, cam,
+                ctl.params(), ctl.memory, ctl.context.rng.keys, state, command, self.act_prm,
+                newly, collected, record, counts)
             if sim.recorder is not None:
                 sim.recorder.add_block([step * sim.dt for step in times],
                                        recorded_frames(record))
@@ -298,17 +279,10 @@ class Stepper:
     def noise(self, step: int) -> np.ndarray:
         """The proximity noise of the state sensed at ``step`` (empty when noiseless)."""
         sim = self.sim
-        if not self.noisy:
+        if not self.proximity.noisy:
             return _NO_NOISE
-        return sensor_noise(sim.scenario.proximity, sim.rng, step, sim.world.poses.shape[1])
+        return proximity.sensor_noise(sim.scenario.proximity, sim.rng, step,
+                                      sim.world.poses.shape[1])
 
 
 _NO_NOISE = np.zeros((0, 0, 0))
-
-
-def proximity_inputs(scenario) -> tuple:
-    """The proximity kernel's inputs for the scenario."""
-    from .sense.proximity import kernel_params
-    sc = scenario
-    return kernel_params(sc.proximity, sc.arena.half, sc.robots.radius,
-                         sc.proximity.noise_std > 0)

@@ -27,7 +27,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..accel import jit, threads
-from . import proximity_kernel
+from . import proximity
 from .camera import driver as camera_driver
 from .camera import fast_kernel
 from .camera.spec import BlobObservation, CameraScene
@@ -98,24 +98,23 @@ def collected_of(b, collected_by, collected):
 
 
 @jit
-def sense_trial(b, world, obs, blob_floats, angles, q_prm, noise, cam, collected, near,
-                bufs, rows, grids, steady):
+def sense_trial(b, world, obs, blob_floats, prox, noise, cam, collected, near, bufs, rows,
+                grids, steady):
     """Trial ``b``'s proximity readings and camera blobs into ``obs``; returns the camera's
     buffers and culling grids, kept between steps."""
-    proximity_kernel.read_trial(b, world.poses, angles, q_prm, noise, obs.proximity, near)
+    proximity.read_trial(b, world.poses, prox, noise, obs.proximity, near)
     collected_of(b, world.collected_by, collected)
     blobs = (blob_floats, obs.blob_colour, obs.blob_source, obs.blob_valid, obs.blob_count)
     return camera_driver.observe_trial(b, world.poses, world.disks_xy, collected, cam, blobs,
                                        bufs, rows, grids, steady)
 
 
-def sense_batch(readings: Readings, world, scenario, proximity_inputs, noise, camera,
-                timer=None) -> None:
+def sense_batch(readings: Readings, world, scenario, prox, noise, camera, timer=None
+                ) -> None:
     """Every trial's readings into ``readings`` (the step-by-step path): the proximity
     kernel, then the camera ``camera`` (the fast kernel, or the reference renderer)."""
     obs = readings.observation
-    angles, q_prm = proximity_inputs
-    proximity_kernel.read(world.poses, angles, q_prm, noise, obs.proximity)
+    proximity.read(world.poses, prox, noise, obs.proximity)
     if timer is not None:
         timer.lap("sense: proximity")
     collected = world.collected_by >= 0
