@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import re
 import tomllib
+from contextvars import ContextVar
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -32,6 +33,9 @@ MAX_ITEMS = 1_000_000
 MAX_TRIALS = 10_000_000
 #: Most steps of one trial (run.duration / physics.dt): beyond, a trial runs for days.
 MAX_TRIAL_STEPS = 10 ** 8
+#: False while a saved plan is read back (:func:`saved_scenario`): its controller was
+#: checked when it ran, and reading results must not import a plug-in controller's code.
+_CHECK_CONTROLLER: ContextVar[bool] = ContextVar("check_controller", default=True)
 
 
 @dataclass(frozen=True)
@@ -173,9 +177,11 @@ class PhysicsSpec:
 
 @dataclass(frozen=True)
 class ControllerSpec:
-    """Which registered controller drives the robots, and its options."""
+    """Which controller drives the robots, and its options."""
 
-    name: str = option("marconi2019", help="a registered controller (swarmforage controllers)")
+    name: str = option("marconi2019", help="a registered controller (swarmforage "
+                       "controllers), or your own: FILE.py:Class (relative to the scenario "
+                       "file) or package.module:Class (docs/controllers.md)")
     options: dict = option({}, help="the controller's own options (see its help)")
 
 
@@ -272,8 +278,9 @@ class Scenario:
                              robot_room(self.robots.radius, half),
                              f"robots: bodies with half their {ROBOT_GAP:g} m gap around "
                              "them covering at most")
-        from .controllers import controller_options  # late import: registry needs scenario
-        controller_options(self.controller)
+        if _CHECK_CONTROLLER.get():
+            from .controllers import controller_options  # late import: registry needs scenario
+            controller_options(self.controller)
 
     def _check_room(self, key: str, count: int, most: int, what: str) -> None:
         """Refuse a random layout of more items than fit (:mod:`~swarmforage.layout`): its
@@ -371,6 +378,16 @@ def scenario_from_dict(data: dict, source: str = "<python>") -> Scenario:
         raise err.with_source(source) from None
 
 
+def saved_scenario(data: dict, source: str) -> Scenario:
+    """A scenario a results manifest holds, validated except for its controller (checked
+    when it ran; ``rerun`` checks it again): reading results imports no controller code."""
+    token = _CHECK_CONTROLLER.set(False)
+    try:
+        return scenario_from_dict(data, source)
+    finally:
+        _CHECK_CONTROLLER.reset(token)
+
+
 def load_scenario(spec: str | Path) -> Scenario:
     """A scenario from a TOML file path or a built-in name (see :func:`builtin_names`)."""
     from .builtin import builtin_path, builtin_names
@@ -389,14 +406,22 @@ def load_scenario(spec: str | Path) -> Scenario:
 
 
 def resolve_file_options(data: dict, folder: Path) -> dict:
-    """``data`` with the controller's file options (``Controller.path_options``) made
-    relative to the scenario file's ``folder``, so a scenario and its scripts move together."""
-    from .controllers import get_controller  # late import: registry needs scenario
+    """``data`` with the controller's relative paths (a ``FILE.py:Class`` name, the file
+    options ``Controller.path_options``) made relative to the scenario file's ``folder``,
+    so a scenario and its files move together."""
+    from .controllers import get_controller, plugins  # late import: registry needs scenario
     spec = data.get("controller")
-    if not isinstance(spec, dict) or not isinstance(spec.get("options"), dict):
+    if not isinstance(spec, dict):
+        return data
+    name = spec.get("name", ControllerSpec().name)
+    if not isinstance(name, str):
+        return data  # validation reports it
+    spec = {**spec, "name": plugins.absolute_name(name, folder)}
+    data = {**data, "controller": spec}
+    if not isinstance(spec.get("options"), dict):
         return data
     try:
-        names = get_controller(spec.get("name", ControllerSpec().name)).path_options
+        names = get_controller(spec["name"]).path_options
     except ConfigError:
         return data  # validation reports the unknown controller
     options = {key: str(folder / value) if key in names and isinstance(value, str) else value

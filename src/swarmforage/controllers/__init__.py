@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ..errors import ConfigError
 from ..schema import from_mapping
+from . import plugins
 from .base import Action, Controller, ControllerContext, Observation
 
 _REGISTRY: dict[str, type[Controller]] = {}
@@ -16,16 +17,36 @@ def register(cls: type[Controller]) -> type[Controller]:
 
 
 def controller_names() -> list[str]:
+    """The built-in controllers' names (those of installed packages: :func:`installed`)."""
     return sorted(_REGISTRY)
 
 
+def installed() -> list[str]:
+    """Controllers installed packages declare (entry points), built-in names excepted."""
+    return sorted(set(plugins.entry_points()) - set(_REGISTRY))
+
+
 def get_controller(name: str) -> type[Controller]:
-    """The registered controller class ``name``; a ConfigError names the known ones."""
-    try:
+    """The controller class ``name`` names (the one dispatch point of its routes,
+    :mod:`.plugins`): ``FILE.py:Class``, ``package.module:Class``, a built-in's name or an
+    installed package's entry point. A ConfigError says what is wrong and what to do."""
+    route = plugins.route_of(name)
+    if route != "registry":
+        return plugins.load(name)
+    if name in _REGISTRY:
         return _REGISTRY[name]
-    except KeyError:
-        raise ConfigError("controller.name", f"{name!r} is not a registered controller",
-                          allowed=", ".join(controller_names())) from None
+    found = plugins.entry_points().get(name)
+    if found is not None:
+        return plugins.load_entry_point(name, found)
+    raise ConfigError("controller.name", f"{name!r} is not a registered controller",
+                      allowed=", ".join([*controller_names(), *installed()])
+                      + ", FILE.py:Class or package.module:Class")
+
+
+def controller_origin(name: str) -> plugins.Origin:
+    """Where controller ``name`` comes from (route, file, SHA-256), for the manifest."""
+    get_controller(name)
+    return plugins.origin(name, builtin=name in _REGISTRY)
 
 
 def controller_options(spec) -> object:
@@ -40,7 +61,10 @@ def build_controller(spec, context: ControllerContext) -> Controller:
 
 
 from . import braitenberg, marconi  # noqa: E402,F401  (registers the built-in controllers)
-from ..lua import controller as _lua  # noqa: E402,F401  (vrep-lua; imports lupa lazily)
+from ..lua.controller import VrepLua  # noqa: E402  (imports lupa lazily)
+
+register(VrepLua)
 
 __all__ = ["Action", "Controller", "ControllerContext", "Observation", "register",
-           "controller_names", "get_controller", "controller_options", "build_controller"]
+           "controller_names", "installed", "get_controller", "controller_origin",
+           "controller_options", "build_controller"]

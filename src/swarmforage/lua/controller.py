@@ -15,7 +15,6 @@ from pathlib import Path
 import numpy as np
 
 from ..sense.camera.spec import BlobObservation
-from ..controllers import register
 from ..controllers.base import Action, Controller, ControllerContext, Observation
 from ..errors import ConfigError
 from ..schema import option
@@ -81,7 +80,6 @@ def pack_observation(obs: Observation) -> list[list[list[float]]]:
             for trial_rows, trial_sizes in zip(rows, lengths)]
 
 
-@register
 class VrepLua(Controller):
     """Runs a V-REP 3.6 e-puck child script (Lua 5.1) per robot through a sim.* API backed
     by swarmforage's sensors and wheels, sandboxed unless trusted (docs/lua.md; check a
