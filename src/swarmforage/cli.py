@@ -210,7 +210,11 @@ def run(scenario: str, rounds, out: Path | None, trials, seed, duration, workers
         overwrite, csv, no_figures, record, record_every, as_json) -> None:
     """Run SCENARIO: a scenario TOML file or a built-in name (see `scenarios list`).
 
-    Every round x trial runs and is saved as in `reproduce`.
+    Every round x trial runs and is saved as in `reproduce`. The scenario's controller.name
+    is a built-in or installed controller (`swarmforage controllers`), or your own class:
+    "FILE.py:Class" (relative to the scenario file) or "package.module:Class". Naming a
+    Python file or module runs its code, as `python FILE.py` would: name only code you
+    trust (docs/controllers.md).
     """
     if rounds is not None:  # checked against the scenario's rounds before a range expands
         from .scenario import load_scenario, parse_rounds
@@ -404,16 +408,22 @@ def _print_table(header, rows) -> None:
 @click.argument("name", required=False)
 @_user_errors
 def controllers(name: str | None) -> None:
-    """The registered controllers (or controller NAME): help text and options.
+    """The built-in controllers and those installed packages provide (or controller NAME,
+    which may also be FILE.py:Class or package.module:Class): help text and options.
 
-    Options go in a scenario's [controller.options] table.
+    Options go in a scenario's [controller.options] table. Your own controller:
+    docs/controllers.md.
     """
-    from .controllers import controller_names, get_controller
+    from .controllers import controller_names, get_controller, installed, plugins
     from .schema import describe
-    for n in [name] if name else controller_names():
+    packaged = plugins.entry_points()
+    for n in [name] if name else [*controller_names(), *installed()]:
         cls = get_controller(n)
         doc = inspect.getdoc(cls) or ""
-        click.echo(click.style(n, bold=True) + f": {doc}\n")
+        found = packaged.get(n) if n in installed() else None
+        where = "" if found is None else (
+            f" (from the package {getattr(found.dist, 'name', '?')}: {found.value})")
+        click.echo(click.style(n, bold=True) + where + f": {doc}\n")
         _print_keys(describe(cls.Options), prefix="controller.options.")
         click.echo()
 

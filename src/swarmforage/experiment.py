@@ -28,14 +28,12 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
-from rich.console import Console
-from rich.progress import (BarColumn, Progress, TaskProgressColumn, TextColumn,
-                           TimeElapsedColumn, TimeRemainingColumn)
 
 from . import __version__
 from .accel import numba_enabled
 from .errors import ConfigError, ControllerError
 from .limits import check_memory
+from .progress import ProgressBar
 from .task.metrics import trial_frame
 from .recording import RecordRequest, RecordSpec
 from .results import BatchResult
@@ -223,7 +221,9 @@ def simulate_group(group: Sequence[Batch], progress: Callable[[int], None] | Non
 def manifest(scenarios: Sequence[Scenario], batches: Sequence[Batch],
              record: RecordRequest | None = None) -> dict:
     """The manifest of a run: ``plan`` (the resolved scenarios and what is recorded, enough
-    to re-make the run), every trial's seed, and where and when it ran."""
+    to re-make the run), every trial's seed, where each scenario's controller came from
+    (``controllers``: route, file, SHA-256, which ``rerun`` checks), where and when it ran."""
+    from .controllers import controller_origin  # late import: registry needs scenario
     return {
         "package": "swarmforage", "version": __version__, "status": "running",
         "started": _now(), "finished": None,
@@ -233,6 +233,8 @@ def manifest(scenarios: Sequence[Scenario], batches: Sequence[Batch],
         "plan": {"seed": scenarios[0].run.seed, "scenarios": [s.to_dict() for s in scenarios],
                  "record": _record_to_plan(record)},
         "trial_seeds": _trial_seeds(batches),
+        "controllers": {s.name: controller_origin(s.controller.name).as_dict()
+                        for s in scenarios},
     }
 
 
@@ -367,14 +369,25 @@ def reproduce(out: str | Path | None = None, *, variant: str = "code",
 
 def rerun(results_dir: str | Path, out: str | Path, **options) -> Results:
     """Re-make a saved run from its manifest into ``out`` (same scenarios, seeds, settings):
-    every number comes out identical. Keyword arguments as :func:`run_experiment`."""
+    every number comes out identical. A controller file that is gone or changed since the
+    run (its SHA-256) is refused. Keyword arguments as :func:`run_experiment`."""
+    from .controllers import controller_options, plugins
     folder = ResultsDir.open(results_dir)
     try:
         record = _record_from_plan(folder.manifest["plan"].get("record"))
-    except (KeyError, TypeError, ValueError) as err:
-        raise ResultsDirError(f"{folder.path / MANIFEST}: plan.record is damaged "
-                              f"({type(err).__name__}: {err})") from None
-    return run_experiment(list(folder.scenarios.values()), out, record=record, **options)
+        origins = list(folder.manifest.get("controllers", {}).values())
+    except (KeyError, TypeError, ValueError, AttributeError) as err:
+        raise ResultsDirError(f"{folder.path / MANIFEST}: plan.record or controllers is "
+                              f"damaged ({type(err).__name__}: {err})") from None
+    for origin in origins:
+        plugins.check_unchanged(origin, f"the run in {folder.path}")
+    scenarios = list(folder.scenarios.values())
+    for sc in scenarios:  # read back unchecked (saved_scenario): check them before running
+        try:
+            controller_options(sc.controller)
+        except ConfigError as err:
+            raise err.with_source(str(folder.path / MANIFEST)) from None
+    return run_experiment(scenarios, out, record=record, **options)
 
 
 # -- execution ---------------------------------------------------------------------------
@@ -516,20 +529,18 @@ def _drain(reports: "multiprocessing.Queue", bar: "_ProgressBar") -> None:
 
 
 class _ProgressBar:
-    """A rich progress bar on stderr over trial-steps, exact whatever order reports come in:
-    a finished batch counts in full, late reports about it are ignored."""
+    """The run's :class:`~swarmforage.progress.ProgressBar` over trial-steps, exact whatever
+    order reports come in: a finished batch counts in full, late reports about it are
+    ignored."""
 
     def __init__(self, batches: Sequence[Batch], todo: Sequence[Batch], enabled: bool) -> None:
         self._reported = {b.key: 0 for b in todo}  # trial-steps so far, unfinished batches
         self._trials_done = sum(len(b.trials) for b in batches if b.key not in self._reported)
         self._trials_total = sum(len(b.trials) for b in batches)
-        self.progress = Progress(TextColumn("simulating"), BarColumn(), TaskProgressColumn(),
-                                 TextColumn("{task.fields[trials]}"), TimeElapsedColumn(),
-                                 TimeRemainingColumn(), console=Console(stderr=True),
-                                 disable=not enabled)
-        self.task = self.progress.add_task(
-            "", total=sum(b.work for b in batches), trials=self._trials_text(),
-            completed=sum(b.work for b in batches if b.key not in self._reported))
+        self.bar = ProgressBar(
+            "simulating", sum(b.work for b in batches), status=self._trials_text(),
+            completed=sum(b.work for b in batches if b.key not in self._reported),
+            enabled=enabled)
 
     def _trials_text(self) -> str:
         return f"{self._trials_done}/{self._trials_total} trials"
@@ -538,16 +549,15 @@ class _ProgressBar:
         """``work`` more trial-steps of batch ``key`` done."""
         if key in self._reported:
             self._reported[key] += work
-            self.progress.advance(self.task, work)
+            self.bar.advance(work)
 
     def finished(self, batch: Batch) -> None:
-        self.progress.advance(self.task, batch.work - self._reported.pop(batch.key))
         self._trials_done += len(batch.trials)
-        self.progress.update(self.task, trials=self._trials_text())
+        self.bar.advance(batch.work - self._reported.pop(batch.key), self._trials_text())
 
     def __enter__(self) -> "_ProgressBar":
-        self.progress.start()
+        self.bar.__enter__()
         return self
 
     def __exit__(self, *exc) -> None:
-        self.progress.stop()
+        self.bar.__exit__(*exc)

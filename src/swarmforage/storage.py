@@ -2,8 +2,10 @@
 
 Layout::
 
-    manifest.json          what was run: version, resolved scenarios, seeds, times, host;
-                           "status" is "running" until every trial is saved
+    manifest.json          what was run: version, resolved scenarios, seeds, times, host,
+                           where each scenario's controller came from ("controllers":
+                           route, file, SHA-256); "status" is "running" until every
+                           trial is saved
     batches/*.parquet      one trials and one counts file per finished batch (resume unit),
     batches/*.json         and its record (identity and checksums), written last
     recordings/*.npz       step-by-step recordings of the trials asked for (``--record``)
@@ -38,7 +40,7 @@ import pyarrow as pa
 from .atomic import is_temporary, write_atomic
 from .errors import ConfigError
 from .recording import Recording
-from .scenario import Scenario, scenario_from_dict
+from .scenario import Scenario, saved_scenario
 
 MANIFEST = "manifest.json"
 BATCHES = "batches"
@@ -46,7 +48,10 @@ RECORDINGS = "recordings"
 TABLES = ("trials", "counts")
 #: The manifest's marker: a folder is a results folder only if its manifest carries it.
 FORMAT = "swarmforage-results"
-FORMAT_VERSION = 1
+#: 2: the manifest records each scenario's controller origin ("controllers"); a version 1
+#: manifest (without it) is still read.
+FORMAT_VERSION = 2
+READ_VERSIONS = (1, 2)
 #: What a run or a sweep writes at the top of its folder: the only names ``--overwrite``
 #: deletes (in the folders, only files with the suffixes we write).
 _OUR_FILES = ("trials.parquet", "counts.parquet", "trials.csv", "counts.csv",
@@ -134,6 +139,7 @@ class ResultsDir:
                     f"{path} holds a run made with other settings ({key} is {_brief(was)} "
                     f"there, {_brief(asked)} now): resume with the same options, or use "
                     "--overwrite or another --out")
+            _check_same_controllers(path, old, manifest)
             status = "complete" if old.get("status") == "complete" else "running"
             manifest = {**old, "status": status,
                         "resumed": [*old.get("resumed", []), manifest["started"]]}
@@ -263,6 +269,20 @@ class ResultsDir:
         return self.manifest.get("status") == "complete"
 
 
+def _check_same_controllers(path: Path, old: dict, new: dict) -> None:
+    """Refuse to resume a run whose controller files differ from the ones it started with
+    (a version 1 manifest recorded none: nothing to compare)."""
+    if "controllers" not in old:
+        return
+    diff = first_difference(old["controllers"], new.get("controllers"))
+    if diff is not None:
+        key, was, asked = diff
+        raise ResultsDirError(
+            f"{path} holds a run made with another controller (controllers.{key} is "
+            f"{_brief(was)} there, {_brief(asked)} now): restore the controller's file, or "
+            "use --overwrite or another --out")
+
+
 def _sha256(path: Path) -> str | None:
     """The file's SHA-256 (hex), None if it cannot be read."""
     try:
@@ -276,7 +296,7 @@ def is_ours(manifest: Any) -> bool:
     """Whether a parsed manifest is one a run of this package wrote (those of versions
     before the ``format`` marker said ``"package": "swarmforage", "format": 1``)."""
     return isinstance(manifest, dict) and (
-        (manifest.get("format") == FORMAT and manifest.get("format_version") == FORMAT_VERSION)
+        (manifest.get("format") == FORMAT and manifest.get("format_version") in READ_VERSIONS)
         or (manifest.get("package") == "swarmforage" and manifest.get("format") == 1))
 
 
@@ -346,7 +366,7 @@ class Results:
 def plan_scenarios(manifest: dict, source: str) -> dict[str, Scenario]:
     """The resolved scenarios a manifest's ``plan`` holds, by name, in run order."""
     try:
-        return {s["name"]: scenario_from_dict(s, source) for s in manifest["plan"]["scenarios"]}
+        return {s["name"]: saved_scenario(s, source) for s in manifest["plan"]["scenarios"]}
     except ConfigError:
         raise
     except (KeyError, TypeError, AttributeError) as err:

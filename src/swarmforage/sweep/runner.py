@@ -19,18 +19,16 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from rich.console import Console
-from rich.progress import (BarColumn, Progress, ProgressColumn, TextColumn, TimeElapsedColumn,
-                           TimeRemainingColumn)
-from rich.text import Text
 
 from ..errors import ConfigError
 from ..limits import check_memory
+from ..progress import ProgressBar
 from ..storage import slug
 from .cluster import dask_client
 from .dataset import (SweepResults, open_folder, read_trials, sweep_manifest, task_path,
                       verified, write_task)
 from .spec import Sweep, load_sweep
-from .tasks import Task, plan_tasks, run_task, task_rows
+from .tasks import Task, plan_tasks, plugin_source, run_task, task_rows
 
 if TYPE_CHECKING:
     from distributed import Client, Future
@@ -134,9 +132,12 @@ def dashboard_text(client: Client, scheduler: str | None, dashboard: bool) -> st
 
 def _execute(client: Client, todo: list[Task], folder: Path, outcome: SweepRun,
              bar: "_SweepBar") -> None:
-    """Submit ``todo`` and save each result as it arrives; record the failures."""
+    """Submit ``todo`` (each with its controller file's text, if it names one) and save
+    each result as it arrives; record the failures."""
     from distributed import as_completed
-    futures = {client.submit(run_task, t.batch,
+    one_each = {t.batch.scenario.controller.name: t.batch for t in todo}
+    sources = {name: plugin_source(batch) for name, batch in one_each.items()}
+    futures = {client.submit(run_task, t.batch, sources[t.batch.scenario.controller.name],
                              key=f"swarmforage-{t.cell.index}-{t.name}"): t for t in todo}
     with bar:
         for future in as_completed(futures):
@@ -160,16 +161,9 @@ def _traceback(future: Future) -> str:
     return "".join(traceback.format_exception(type(error), error, future.traceback()))
 
 
-class _RateColumn(ProgressColumn):
-    """Trials per second, from rich's recent-progress speed estimate."""
-
-    def render(self, task) -> Text:
-        return Text("" if task.speed is None else f"{task.speed:.2f} trials/s")
-
-
 class _SweepBar:
-    """A rich progress bar on stderr over trials, with cells done (a cell is done when its
-    last task is saved or has failed)."""
+    """The sweep's :class:`~swarmforage.progress.ProgressBar` over trials, with cells done
+    (a cell is done when its last task is saved or has failed)."""
 
     def __init__(self, sweep: Sweep, tasks: list[Task], todo: list[Task],
                  console: Console) -> None:
@@ -178,27 +172,24 @@ class _SweepBar:
         for t in todo:
             self._left[t.cell.index] += 1
         self._cells = len(sweep.cells)
-        self.progress = Progress(TextColumn("sweep"), BarColumn(),
-                                 TextColumn("{task.completed}/{task.total} trials"),
-                                 TextColumn("{task.fields[cells]}"), _RateColumn(),
-                                 TimeElapsedColumn(), TextColumn("ETA"),
-                                 TimeRemainingColumn(), console=console,
-                                 disable=console.quiet)
-        self.task = self.progress.add_task(
-            "", total=sum(t.trials for t in tasks), cells=self._cells_text(),
-            completed=sum(t.trials for t in tasks) - sum(t.trials for t in todo))
+        self._total = sum(t.trials for t in tasks)
+        self._done = self._total - sum(t.trials for t in todo)
+        self.bar = ProgressBar("sweep", self._total, completed=self._done,
+                               status=self._status(), rate="trials", console=console,
+                               enabled=not console.quiet)
 
-    def _cells_text(self) -> str:
-        done = sum(1 for left in self._left.values() if left == 0)
-        return f"{done}/{self._cells} cells"
+    def _status(self) -> str:
+        cells = sum(1 for left in self._left.values() if left == 0)
+        return f"{self._done}/{self._total} trials {cells}/{self._cells} cells"
 
     def finished(self, task: Task) -> None:
         self._left[task.cell.index] -= 1
-        self.progress.update(self.task, advance=task.trials, cells=self._cells_text())
+        self._done += task.trials
+        self.bar.advance(task.trials, self._status())
 
     def __enter__(self) -> "_SweepBar":
-        self.progress.start()
+        self.bar.__enter__()
         return self
 
     def __exit__(self, *exc) -> None:
-        self.progress.stop()
+        self.bar.__exit__(*exc)

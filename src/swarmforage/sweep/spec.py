@@ -303,10 +303,12 @@ def _cell(index: int, values: dict[str, Any], base: Scenario, spec: SweepSpec,
         raise ConfigError(_where(err.key, values, fixed), f"{err.problem} (cell {index}: "
                           f"{label})", allowed=err.allowed, value=err.value,
                           source=source) from None
-    # Values as the schema reads them (2 and 2.0 are one arena side), but file options as
-    # written, so that where the sweep's folder is does not change the seeds.
-    files = {f"controller.options.{name}"
-             for name in get_controller(scenario.controller.name).path_options}
+    # Values as the schema reads them (2 and 2.0 are one arena side), but file options and
+    # a controller file's name as written, so that where the sweep's folder is does not
+    # change the seeds.
+    files = {"controller.name", *(f"controller.options.{name}"
+                                  for name in get_controller(scenario.controller.name)
+                                  .path_options)}
     params = {k: v if k in files else _get(canonical, k) for k, v in values.items()}
     return Cell(index, params, scenario.replace(name=f"{base.name}|{cell_id(params)}"))
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ..controllers.plugins import PluginSource, provide, source_of
 from ..experiment import Batch, plan, simulate_batch
 from ..task.metrics import trial_frame
 from .spec import Cell, Sweep
@@ -51,9 +52,18 @@ def plan_tasks(sweep: Sweep) -> list[Task]:
     return [Task(cell, batch) for cell in sweep.cells for batch in plan([cell.scenario])]
 
 
-def run_task(batch: Batch) -> pd.DataFrame:
+def plugin_source(batch: Batch) -> PluginSource | None:
+    """The text of the batch's controller file, if it names one: the worker may not have
+    the file, so the task carries it (workers import the other routes themselves)."""
+    return source_of(batch.scenario.controller.name)
+
+
+def run_task(batch: Batch, source: PluginSource | None = None) -> pd.DataFrame:
     """What a worker runs: the per-trial rows of one batch (a few hundred bytes a trial,
-    so the client gathers them and workers need no access to the results folder)."""
+    so the client gathers them and workers need no access to the results folder).
+    ``source``: the controller file (:func:`plugin_source`), checked and imported here."""
+    if source is not None:
+        provide(source)
     return trial_frame(simulate_batch(batch), batch.scenario)
 
 
