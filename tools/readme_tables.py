@@ -24,7 +24,8 @@ from pathlib import Path
 
 from swarmforage import __version__
 from swarmforage.experiment import PAPER_VARIANTS, reproduce
-from swarmforage.report import PAPER_RANGES, markdown_table, summary
+from swarmforage.figures import PAPER_RANGES
+from swarmforage.report import markdown_table, summary
 from swarmforage.storage import write_text
 
 ROOT = Path(__file__).resolve().parents[1]

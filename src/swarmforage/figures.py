@@ -12,6 +12,7 @@ version, master seed, trials per round. Each is saved as PNG and SVG.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -26,13 +27,41 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Patch, Rectangle  # noqa: E402
 
 from .task.metrics import foraging_read_time, measures_aggregation, round_stats  # noqa: E402
-from .report import paper_range  # noqa: E402
 from .scenario import Scenario  # noqa: E402
 from .storage import Results, slug, write_atomic  # noqa: E402
 
 FORMATS = ("png", "svg")
 _ROUND_COLOURS = matplotlib.colormaps["tab10"].colors
 _DISK_GREEN, _ROBOT, _PAPER, _UNDER = "#2ca02c", "#1f3a93", "#7f7f7f", "#d62728"
+
+
+@dataclass(frozen=True)
+class PaperRange:
+    """A range the paper states for its best round: "68 % of the time between ``low`` and
+    ``high``" (section III), of a metric read at ``read_at`` [s] in round ``round``."""
+
+    round: int
+    low: int
+    high: int
+    read_at: float
+
+
+#: The paper's stated best-round ranges, per study scenario (its seed name, so both
+#: controller variants) and metric; the other rounds appear only as dots in its Fig. 3.
+PAPER_RANGES = {("paper-1robot", "collected"): PaperRange(4, 13, 15, 60.0),
+                ("paper-5robots", "collected"): PaperRange(1, 37, 39, 60.0),
+                ("paper-5robots", "aggregated"): PaperRange(2, 2, 4, 120.0)}
+
+
+def paper_range(scenario: Scenario, metric: str) -> PaperRange | None:
+    """The paper's range for ``metric`` of ``scenario``: only for a study scenario whose
+    metric is read when the paper read it (a shorter run is not comparable)."""
+    stated = PAPER_RANGES.get((scenario.seed_name, metric))
+    read_at = (foraging_read_time(scenario) if metric == "collected"
+               else scenario.run.duration)
+    return stated if stated is not None and stated.read_at == read_at else None
+
+
 #: Lower and upper percentile of every spread drawn (the paper's "68 % of the time").
 PERCENTILES = (16.0, 84.0)
 

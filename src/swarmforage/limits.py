@@ -6,12 +6,25 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 from .errors import ConfigError
+from .recording import RecordSpec
+from .scenario import Scenario
 
-if TYPE_CHECKING:
-    from .experiment import Batch
+
+class Batch(Protocol):
+    """What the estimate reads of a planned batch (:class:`swarmforage.experiment.Batch`,
+    or a sweep task's): its scenario, its trials and what of them is recorded."""
+
+    @property
+    def scenario(self) -> Scenario: ...
+
+    @property
+    def trials(self) -> range: ...
+
+    @property
+    def record(self) -> RecordSpec | None: ...
 
 #: The counts table, one row a trial and step: 46 bytes a row as a data frame
 #: (scenario, round, trial, time, collected), twice while the batches' tables are joined.

@@ -8,7 +8,6 @@ terminal), Markdown (``summary.md``) and JSON (``summary.json``, and ``--json`` 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 from rich.console import Console
@@ -21,31 +20,6 @@ from .storage import Results, write_json, write_text
 FIGURES = "figures"
 
 
-@dataclass(frozen=True)
-class PaperRange:
-    """A range the paper states for its best round: "68 % of the time between ``low`` and
-    ``high``" (section III), of a metric read at ``read_at`` [s] in round ``round``."""
-
-    round: int
-    low: int
-    high: int
-    read_at: float
-
-
-#: The paper's stated best-round ranges, per study scenario (its seed name, so both
-#: controller variants) and metric; the other rounds appear only as dots in its Fig. 3.
-PAPER_RANGES = {("paper-1robot", "collected"): PaperRange(4, 13, 15, 60.0),
-                ("paper-5robots", "collected"): PaperRange(1, 37, 39, 60.0),
-                ("paper-5robots", "aggregated"): PaperRange(2, 2, 4, 120.0)}
-
-
-def paper_range(scenario: Scenario, metric: str) -> PaperRange | None:
-    """The paper's range for ``metric`` of ``scenario``: only for a study scenario whose
-    metric is read when the paper read it (a shorter run is not comparable)."""
-    stated = PAPER_RANGES.get((scenario.seed_name, metric))
-    read_at = (foraging_read_time(scenario) if metric == "collected"
-               else scenario.run.duration)
-    return stated if stated is not None and stated.read_at == read_at else None
 _HEADER = ("Round", "Trials", "Mean", "Std", "68 % (mean ± std)", "68 % (16th–84th pct)")
 INTERVAL_NOTE = ("Std is the sample standard deviation (n − 1). The paper's \"68 % of the "
                  "time\" range is shown two ways: mean ± std, and the empirical 16th–84th "

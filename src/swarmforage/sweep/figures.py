@@ -1,4 +1,4 @@
-"""The figure of a sweep, one panel per metric (:data:`~swarmforage.sweep.report.METRICS`).
+"""The figure of a sweep, one panel per metric it is given (its ``labels``' keys).
 
 - One axis, or zipped axes: the metric against the swept value, each trial a faint dot and
   each cell's mean ± std (a numeric axis spanning a factor of ten or more is drawn on a log
@@ -20,7 +20,6 @@ from matplotlib.figure import Figure
 from ..figures import save
 from ..storage import slug
 from .dataset import SweepResults
-from .report import METRICS
 
 _DOT, _MEAN = "#1f77b4", "black"
 
@@ -54,9 +53,10 @@ def line_figure(frame: pd.DataFrame, cells: list[dict], axes: list[str],
     x = np.asarray(values, dtype=float) if numeric else np.arange(len(cells), dtype=float)
     log = numeric and x.min() > 0 and x.max() / x.min() >= 10
     width = 0.08 if not numeric else 0.015 * (np.ptp(x) or 1.0)  # of the linear jitter
-    fig = Figure(figsize=(4.2 * len(METRICS), 3.9), layout="constrained")
+    metrics = list(labels)
+    fig = Figure(figsize=(4.2 * len(metrics), 3.9), layout="constrained")
     jitter = np.random.default_rng(0)  # fixed: the same figure every time
-    for ax, metric in zip(fig.subplots(1, len(METRICS)), METRICS):
+    for ax, metric in zip(fig.subplots(1, len(metrics)), metrics):
         means, stds = [], []
         for cell, xc in zip(cells, x):
             trial_values = frame.loc[frame["cell"] == cell["cell"], metric].dropna().to_numpy()
@@ -83,8 +83,9 @@ def heat_map(frame: pd.DataFrame, cells: list[dict], axes: list[str],
     """Each metric's cell means over a grid of two axes (rows: the first axis)."""
     rows = list(dict.fromkeys(_key(c["params"][axes[0]]) for c in cells))
     cols = list(dict.fromkeys(_key(c["params"][axes[1]]) for c in cells))
-    fig = Figure(figsize=(4.6 * len(METRICS), 0.5 * len(rows) + 3.2), layout="constrained")
-    for ax, metric in zip(fig.subplots(1, len(METRICS)), METRICS):
+    metrics = list(labels)
+    fig = Figure(figsize=(4.6 * len(metrics), 0.5 * len(rows) + 3.2), layout="constrained")
+    for ax, metric in zip(fig.subplots(1, len(metrics)), metrics):
         mean = np.full((len(rows), len(cols)), np.nan)
         text = np.full(mean.shape, "", dtype=object)
         for cell in cells:
