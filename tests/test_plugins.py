@@ -273,3 +273,13 @@ def _imports(module: str) -> set[str]:
 ])
 def test_former_import_cycles_run_one_way(one, other):
     assert not (other in _imports(one) and one in _imports(other))
+
+
+def test_docs_show_the_shipped_example_and_their_test_snippet_passes(monkeypatch):
+    import re
+    doc = (ROOT / "docs" / "controllers.md").read_text()
+    blocks = re.findall(r"^```python\n(.*?)^```", doc, flags=re.S | re.M)
+    assert blocks[0] == GREEDY.read_text()
+    monkeypatch.chdir(GREEDY.parent)  # the snippet names greedy.py relative to here
+    exec(blocks[-1], {})
+    assert "## Compiled controllers\n\n(written with the compiled-controller protocol)\n" in doc
