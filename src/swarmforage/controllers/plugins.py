@@ -87,7 +87,7 @@ def absolute_name(name: str, folder: Path) -> str:
     if route_of(name) == "registry" or (route_of(name) == "module"
                                         and not Path(folder, target).is_file()):
         return name
-    return f"{Path(folder, target).expanduser().resolve()}:{cls}"
+    return f"{Path(folder, Path(target).expanduser()).resolve()}:{cls}"
 
 
 def sha256_of(path: Path) -> str:
