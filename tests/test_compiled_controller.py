@@ -88,3 +88,29 @@ print(len(compiled))
         done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                               check=True)
     assert int(done.stdout.split()[-1]) == 0, done.stdout
+
+
+def test_named_by_a_scenario_file_it_runs_compiled_from_the_command_line(tmp_path):
+    """``controller.name = "homing.py:Homing"`` beside the scenario: the run takes the
+    compiled loop (one process, no pool) and ``rerun`` gives the same tables."""
+    from click.testing import CliRunner
+
+    from swarmforage import load_scenario
+    from swarmforage.cli import main
+    (tmp_path / "homing.py").write_text(EXAMPLE.read_text())
+    (tmp_path / "mine.toml").write_text(
+        'name = "mine"\n[arena]\nside = 1.5\n[disks]\ncount = 10\n[robots]\ncount = 3\n'
+        'random_rounds = 1\n[controller]\nname = "homing.py:Homing"\n'
+        '[controller.options]\ngain = 9.0\n[run]\nduration = 2.0\ntrials = 2\n')
+    assert step.runs_compiled(load_scenario(tmp_path / "mine.toml"))
+    runner = CliRunner()
+    first = runner.invoke(main, ["run", str(tmp_path / "mine.toml"), "--out",
+                                 str(tmp_path / "a"), "--no-figures"], catch_exceptions=False)
+    assert first.exit_code == 0, first.output
+    again = runner.invoke(main, ["rerun", str(tmp_path / "a"), "--out", str(tmp_path / "b")],
+                          catch_exceptions=False)
+    assert again.exit_code == 0, again.output
+    import pandas as pd
+    for table in ("trials.parquet", "counts.parquet"):
+        pd.testing.assert_frame_equal(pd.read_parquet(tmp_path / "a" / table),
+                                      pd.read_parquet(tmp_path / "b" / table))

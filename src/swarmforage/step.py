@@ -27,7 +27,7 @@ import numpy as np
 from . import sense
 from .accel import jit, jit_parallel, load_numba, parallel_enabled
 from .act import act_batch, act_params, act_trial
-from .controllers.compiled import CompiledController, decide
+from .controllers.compiled import CompiledController, decide, specialised
 from .recording import record_block, record_trial, recorded_frames
 from .sense import proximity
 from .sense.camera import driver as camera
@@ -171,16 +171,23 @@ def compiled_controller(cls: type) -> bool:
     return issubclass(cls, CompiledController) and cls.runs_compiled()
 
 
-def _pick_loop(batch: int, robots: int) -> Callable:
+#: The kernels that take a controller's ``params`` (copied per controller from outside the
+#: package: ``controllers.compiled.specialised``).
+CONTROLLER_KERNELS = (decide_trial, run_trial, run_serial, run_parallel, run_robots_parallel)
+
+
+def _pick_loop(batch: int, robots: int, controller: type = CompiledController) -> Callable:
     """Trials on threads when there are at least as many as threads; the robots of each
     step on threads for fewer, large trials (from ``camera.PARALLEL_VIEWS`` views a step,
-    enough work to pay for a parallel region per step); else one thread."""
+    enough work to pay for a parallel region per step); else one thread. The loops of
+    ``controller``'s class (see ``controllers.compiled.specialised``)."""
+    loops = specialised(controller, CONTROLLER_KERNELS)
     threads = nb.get_num_threads() if parallel_enabled() else 1
     if threads > 1 and batch >= threads:
-        return run_parallel
+        return loops["run_parallel"]
     if threads > 1 and batch * robots >= camera.PARALLEL_VIEWS:
-        return functools.partial(run_robots_parallel, chunks=8 * threads)
-    return run_serial
+        return functools.partial(loops["run_robots_parallel"], chunks=8 * threads)
+    return loops["run_serial"]
 
 
 class Stepper:
@@ -250,7 +257,7 @@ class Stepper:
                    np.empty(world.collected_by.shape, np.bool_))
         state = np.ascontiguousarray(s.controller_state, dtype=np.int8)
         s.controller_state = state
-        run = _pick_loop(batch, robots)
+        run = _pick_loop(batch, robots, type(ctl))
         # sensor noise is drawn ahead for a whole call: at most NOISE_FLOATS of it
         per_call = (max(1, NOISE_FLOATS // (batch * robots * prox.angles.size)) if prox.noisy
                     else CHUNK_STEPS)

@@ -16,13 +16,24 @@ A compiled controller is a :class:`CompiledController` subclass naming two thing
 The step calls :func:`decide`, which dispatches on the type of ``params`` to the
 controller's own function at compile time (``numba.extending.overload``): the kernels are
 compiled, and cached on disk, once per controller, with no function passed at run time.
+
+numba's cache keeps every compiled variant of a function in one index, which names the
+argument types and so the ``Params`` classes: reading it imports their modules. A user's
+controller module (a plug-in file, named by its SHA-256) may be gone in a later process,
+so controllers from outside the package get their own copies of the kernels that take
+``params`` (:func:`specialised`), with their own index files: a deleted or edited
+plug-in can never break the cache of another controller.
 """
 
 from __future__ import annotations
 
 import math
+import re
+import types as pytypes
+from collections.abc import Sequence
 from typing import Any, ClassVar, NamedTuple
 
+import numba
 import numpy as np
 from numba import types
 from numba.extending import overload
@@ -41,7 +52,7 @@ def decide(params, obs, b, i, step, time, memory, key, command):
     return _DECIDE[type(params)](params, obs, b, i, step, time, memory, key, command)
 
 
-@overload(decide, jit_options={"cache": True, "error_model": "numpy"})
+@overload(decide, jit_options={"error_model": "numpy"})  # compiled into its caller
 def _decide_for(params, obs, b, i, step, time, memory, key, command):
     cls = getattr(params, "instance_class", None) if isinstance(params, types.BaseNamedTuple) \
         else None
@@ -99,8 +110,9 @@ class CompiledController(Controller):
         record = obs.record
         shape = record.proximity.shape[:2]
         state, wheels = np.zeros(shape, np.int8), np.zeros((*shape, 2))
-        decide_batch(self.params(), record, obs.step, obs.time, self.memory,
-                     self.context.rng.keys, wheels, state)
+        batch = specialised(type(self), (decide_batch,))["decide_batch"]
+        batch(self.params(), record, obs.step, obs.time, self.memory, self.context.rng.keys,
+              wheels, state)
         return Action(wheels=wheels, state=state)
 
 
@@ -110,6 +122,38 @@ def decide_batch(params, obs, step, time, memory, keys, command, state):
     for b in range(command.shape[0]):
         for i in range(command.shape[1]):
             state[b, i] = decide(params, obs, b, i, step, time, memory, keys[b], command)
+
+
+_SPECIALISED: dict[tuple[type, tuple[str, ...]], dict[str, Any]] = {}
+
+
+def specialised(cls: type, kernels: Sequence[Any]) -> dict[str, Any]:
+    """``kernels`` (numba dispatchers taking a controller's ``params``, calling each other
+    by their global names) for controller class ``cls``, by name: the dispatchers
+    themselves for the package's controllers; for others, copies of them whose cache
+    index is their own (named after ``cls``'s module and name; see the module
+    docstring). Made once per process."""
+    names = tuple(k.py_func.__name__ for k in kernels)
+    if cls.__module__.startswith("swarmforage."):
+        return dict(zip(names, kernels))
+    key = (cls, names)
+    if key not in _SPECIALISED:
+        tag = re.sub(r"\W", "_", f"{cls.__module__}_{cls.__qualname__}")
+        copies: dict[str, Any] = {}
+        for kernel in kernels:
+            f = kernel.py_func
+            namespace = dict(f.__globals__)  # calls among the copies go to the copies
+            g = pytypes.FunctionType(f.__code__, namespace, f.__name__, f.__defaults__,
+                                     f.__closure__)
+            g.__qualname__, g.__module__, g.__doc__ = (f"{f.__qualname__}__{tag}",
+                                                       f.__module__, f.__doc__)
+            options = {k: v for k, v in kernel.targetoptions.items()
+                       if k in ("error_model", "parallel", "fastmath")}
+            copies[f.__name__] = (namespace, numba.njit(cache=True, **options)(g))
+        for namespace, _ in copies.values():
+            namespace.update({name: copy for name, (_, copy) in copies.items()})
+        _SPECIALISED[key] = {name: copy for name, (_, copy) in copies.items()}
+    return _SPECIALISED[key]
 
 
 # -- random draws: rng.TrialRandom's numbers, one at a time, for compiled decisions ------
