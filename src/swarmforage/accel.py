@@ -26,7 +26,7 @@ _enabled: bool | None = None
 _parallel = True
 _cache_dir: str | None = None
 #: The files whose functions the kernels compile (their cache depends on all of them).
-KERNEL_SOURCES = ("*_kernel.py", "portable_math.py")
+KERNEL_SOURCES = ("*_kernel.py", "portable_math.py", "camera/fast/*.py")
 
 
 def numba_enabled() -> bool:

@@ -3,7 +3,7 @@ of every trial, with no return to Python between steps.
 
 ``engine.Simulation.run`` uses it when numba is enabled and the batch runs the paper's
 controller (``marconi2019``) with the fast camera and no stage timer: the per-step kernels
-(``proximity_kernel``, ``camera.fast_kernel``, ``controllers.marconi_kernel``,
+(``proximity_kernel``, the camera's ``fast.driver``, ``controllers.marconi_kernel``,
 ``physics_kernel``) are called trial by trial, step by step, in the engine's order, so
 every number, recordings included, is the one the step-by-step path computes
 (``tests/test_run_kernel.py`` compares whole runs bit for bit). What it saves is the
@@ -20,7 +20,8 @@ import functools
 import numpy as np
 
 from .accel import load_numba, parallel_enabled
-from .sense.camera import driver as camera
+from .sense.camera.fast import driver as camera
+from .sense.camera.fast.params import CameraInputs
 from .controllers.marconi_kernel import decide_robot
 from .act.physics_kernel import act_trial
 from .sense.proximity_kernel import read_robot, read_trial, trial_grid
@@ -78,7 +79,7 @@ def _run_trial(b, first, steps, world, sensing, control, q_noise, scratch, blobs
     count. Every array is the whole batch's; the trial reads and writes its own rows."""
     poses, _, disks, collected_by, _, state = world
     angles, q_prm, c_prm, parts, tables = sensing
-    cam = (c_prm, parts, tables)
+    cam = CameraInputs(c_prm, parts, tables)
     dt, keys, flag, switch_time, phases, weights, w_stream, front_stream, k_prm = control
     prox, command, newly, collected = scratch
     floats, colour, valid = blobs[0], blobs[1], blobs[3]
@@ -130,7 +131,7 @@ def run_robots_parallel(first, steps, world, sensing, control, q_noise, scratch,
     couple the robots)."""
     poses, _, disks, collected_by, _, state = world
     angles, q_prm, c_prm, parts, tables = sensing
-    cam = (c_prm, parts, tables)
+    cam = CameraInputs(c_prm, parts, tables)
     dt, keys, flag, switch_time, phases, weights, w_stream, front_stream, k_prm = control
     prox, command, newly, collected = scratch
     floats, colour, valid = blobs[0], blobs[1], blobs[3]
@@ -242,7 +243,7 @@ def advance(sim, steps: int, progress=None) -> None:
 
 def _pick_loop(batch: int, robots: int):
     """Trials on threads when there are at least as many as threads; the robots of each
-    step on threads for fewer, large trials (from ``fast_kernel.PARALLEL_VIEWS`` views a
+    step on threads for fewer, large trials (from ``camera.PARALLEL_VIEWS`` views a
     step, enough work to pay for a parallel region per step); else one thread."""
     threads = nb.get_num_threads() if parallel_enabled() else 1
     if threads > 1 and batch >= threads:

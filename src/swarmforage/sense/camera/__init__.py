@@ -8,7 +8,7 @@ Two implementations of one :class:`Camera` protocol (``observe(scene) -> BlobObs
 
 Modules: ``spec`` (parameters, results), ``geometry`` (projection), ``appearance`` (what a
 robot looks like), ``vrep_blob`` (V-REP's filter and blob rules), ``reference``,
-``scanline`` + ``runs`` + ``fast`` (the fast camera).
+``fast`` (the fast camera, a package of numba kernels).
 """
 
 from __future__ import annotations

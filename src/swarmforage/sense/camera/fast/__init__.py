@@ -1,0 +1,110 @@
+"""The fast camera: every robot's blobs for a whole batch, analytically, compiled (numba).
+
+Instead of drawing pixels it computes, for every flat object a camera can see (floor disks;
+the saturated rectangles of other robots, see ``appearance``), the exact stretch of pixel
+centres it covers in every image row it crosses, removes the stretches hidden by robot
+bodies (exact 2-D shadow intervals), and runs V-REP's blob rules on the resulting runs:
+8-connected merging (touching disks and robot parts merge, whatever their colours), pixel
+counts, V-REP's minimum-area rectangle for orientation / position / box, the colour of the
+pixel at the reported position, and the dominant source.
+
+Modules, one per concern: ``params`` (the typed inputs: :class:`CameraParams`,
+:class:`CameraInputs`), ``culling`` (which disks and robots a view looks at), ``segments``
+(row segments of disks and robot parts), ``occlusion`` (shadow intervals, runs),
+``blobs`` (V-REP's blob rules on runs), ``driver`` (a view, a batch, the step's
+functions), ``scalar`` (shared helpers).
+
+Where it is not pixel-exact (measured against ``ReferenceCamera``, see the tests: 100 %
+of 1467 reference blobs agree on the test scenes): only robot *bodies* occlude here, so the
+non-saturated wheel faces (tyre, white disc), which stand up to 5 mm proud of the body's
+side, do not hide the few floor-disk pixels lying in that gap under a neighbour's side
+(they do in the reference; 2 of ~8300 blobs checked differed by a few pixels); and with the
+camera above the bodies' tops (not the e-puck's case) the 2-D shadow rule over-occludes.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ....accel import parallel_enabled
+from ..appearance import saturated_parts
+from ..geometry import Intrinsics
+from ..spec import BlobObservation, CameraScene, CameraSpec
+from ..vrep_blob import COARSE_STEP, colour_code
+from .params import CameraInputs, CameraParams, angle_table, camera_params, part_table
+
+__all__ = ["FastCamera", "CameraInputs", "CameraParams", "Runs"]
+
+
+class Runs(NamedTuple):
+    """The filtered images of every view as runs (``(R,)`` arrays): view ``b * N + n``,
+    image row (from the bottom), first and last column, source item (disk ``d``, robot
+    ``-(k+1)``) and colour code."""
+
+    view: np.ndarray
+    row: np.ndarray
+    c0: np.ndarray
+    c1: np.ndarray
+    item: np.ndarray
+    colour: np.ndarray
+
+
+class FastCamera:
+    """Analytic, batched camera: ``observe(scene)`` for all ``B x N`` robots in one go."""
+
+    def __init__(self, spec: CameraSpec | None = None) -> None:
+        self.spec = spec if spec is not None else CameraSpec()
+        self.intr = Intrinsics.from_spec(self.spec)
+        self.parts = saturated_parts(self.spec.robot_appearance)
+        self.part_colours = colour_code(self.parts.rgb)
+        self._inputs: dict[tuple[float, float, float], CameraInputs] = {}
+        #: The part table and rectangle-search angle table, built on first use.
+        self._tables: tuple[np.ndarray, np.ndarray] | None = None
+
+    def observe(self, scene: CameraScene) -> BlobObservation:
+        """Blobs seen by every robot of every trial, largest first (``BlobObservation``)."""
+        import numba
+
+        from . import driver
+        poses, disks, collected = _scene_arrays(scene)
+        shape = (*poses.shape[:2], self.spec.max_blobs)
+        floats = np.zeros((6, *shape))
+        colour, valid = np.zeros(shape, dtype=np.int8), np.zeros(shape, dtype=bool)
+        source = np.full(shape, np.iinfo(np.int32).min, dtype=np.int32)  # as .empty
+        count = np.zeros(shape[:2], dtype=np.int32)
+        driver.observe(poses, disks, collected, self._scene_inputs(scene),
+                       (floats, colour, source, valid, count),
+                       numba.get_num_threads() if parallel_enabled() else 1)
+        return BlobObservation(valid, *floats, colour=colour, source=source, count=count)
+
+    def runs(self, scene: CameraScene, occlude: bool = True) -> Runs:
+        """The filtered images of all views as runs, occlusion by robot bodies applied
+        (``occlude=False``: without it, e.g. to tell which disks are partly hidden)."""
+        from . import driver
+        out = driver.all_runs(*_scene_arrays(scene), self._scene_inputs(scene), occlude)
+        return Runs(*out.T[:5], colour=out[:, 5].astype(np.int8))
+
+    def kernel_inputs(self, disk_radius: float, disk_height: float, robot_radius: float
+                      ) -> CameraInputs:
+        """What the kernel needs besides the scene's arrays, for these dimensions (cached):
+        the ``cam`` of ``driver``'s functions."""
+        if self._tables is None:
+            self._tables = (part_table(self.parts, self.part_colours),
+                            angle_table(COARSE_STEP))
+        key = (float(disk_radius), float(disk_height), float(robot_radius))
+        if key not in self._inputs:
+            self._inputs[key] = CameraInputs(camera_params(self.spec, self.intr, *key),
+                                             *self._tables)
+        return self._inputs[key]
+
+    def _scene_inputs(self, scene: CameraScene) -> CameraInputs:
+        return self.kernel_inputs(scene.disk_radius, scene.disk_height, scene.robot_radius)
+
+
+def _scene_arrays(scene: CameraScene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The scene's poses, disk centres and collected flags as the kernel takes them."""
+    return (np.ascontiguousarray(scene.poses, dtype=np.float64),
+            np.ascontiguousarray(scene.disks_xy, dtype=np.float64),
+            np.ascontiguousarray(scene.collected, dtype=np.bool_))

@@ -1,0 +1,121 @@
+"""The compiled camera's inputs as typed records, built from a ``CameraSpec`` and the scene's
+dimensions: its scalars (:class:`CameraParams`), the robot-part table and the
+rectangle-search angle table, handed to every kernel function as one :class:`CameraInputs`.
+
+No numba here: a record is built in Python once per camera and set of dimensions, and
+numba compiles the kernels for NamedTuples of scalars (field access is a register read).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ..appearance import WHEEL_RADIUS, PartSet
+from ..geometry import Intrinsics, row_offsets
+from ..spec import CameraSpec
+
+#: Columns of the ``(P, N_PART_COLS)`` part table (:func:`part_table`): the part's
+#: azimuth on the body [rad], its centre along the body's tangent and height [m], cos and
+#: sin of its angle in the tangent plane, its half length and half width [m] and its
+#: colour code (``vrep_blob.colour_code``, as a float).
+(PART_AZIMUTH, PART_CENTRE_T, PART_CENTRE_Z, PART_COS, PART_SIN, PART_HALF_LENGTH,
+ PART_HALF_WIDTH, PART_COLOUR) = range(8)
+N_PART_COLS = 8
+#: Grid cells [m] of the culling (``culling``): about a third of how far a disk (a robot)
+#: can still be seen, so that a view visits a few dozen cells (a tuning choice: any size
+#: gives the same blobs).
+DISK_CELL = 0.75
+ROBOT_CELL = 1.5
+
+
+class CameraParams(NamedTuple):
+    """The kernel's scalars for one camera and one set of scene dimensions."""
+
+    res: float          # image side [px] (a whole number; the kernel computes with it)
+    focal: float        # focal length [px]
+    near: float         # near clipping plane [m]
+    far: float          # far clipping plane [m]
+    half: float         # image centre [px] (res / 2)
+    tan_half: float     # tan of half the field of view
+    height: float       # camera height above the floor [m]
+    offset: float       # camera ahead of the robot's axis [m]
+    ct: float           # cos of the tilt (positive: looking down)
+    st: float           # sin of the tilt
+    disk_r: float       # floor disk radius [m]
+    disk_h: float       # height of the disks' top face [m]
+    robot_r: float      # robot body radius [m]
+    reach: float        # robot body radius plus wheel radius [m]: its bounding circle
+    floor_range: float  # farthest horizontal distance of a visible floor point [m]
+    robot_range: float  # farthest distance of anything inside the image before the far plane [m]
+    tan_wedge: float    # tan of the horizontal field-of-view wedge's half angle (inf: none)
+    paper_rule: bool    # the paper's orientation rule (disk blobs report 0)
+    disk_cell: float    # culling grid cell for disks [m] (DISK_CELL)
+    robot_cell: float   # culling grid cell for robots [m] (ROBOT_CELL)
+    disk_r2: float      # disk_r squared [m^2]
+
+
+class CameraInputs(NamedTuple):
+    """Everything the kernel needs besides the scene's arrays (the driver's ``cam``)."""
+
+    params: CameraParams
+    parts: np.ndarray   # (P, N_PART_COLS) the robot parts (PART_* columns)
+    angles: np.ndarray  # (500, 5) every angle of the rectangle search (angle_table)
+
+
+def camera_params(spec: CameraSpec, intr: Intrinsics, disk_radius: float, disk_height: float,
+                  robot_radius: float) -> CameraParams:
+    """The scalars of the kernel, with the culling distances: how far (horizontally, from
+    the camera) a floor point on some image row before the far plane can be, and how far
+    anything at all inside the image's rays before the far plane can be."""
+    tilt = np.radians(spec.tilt_deg)
+    ct, st = np.cos(tilt), np.sin(tilt)
+    lim = (intr.half + 0.5) / intr.focal_px  # beyond the outermost pixel centres
+    dz = disk_height - spec.height
+    q = row_offsets(np.arange(intr.resolution), intr)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = dz / (q * ct - st)  # depth of each row's floor line
+    rows = (t > 0) & (t >= intr.near) & (t <= intr.far)
+    s_row = t[rows] * (ct + q[rows] * st)
+    floor_range = float(np.max(np.hypot(s_row, lim * t[rows]), initial=0.0))
+    robot_range = intr.far * float(np.hypot(ct + lim * abs(st), lim))
+    sides = ct + np.array([-lim, lim]) * st
+    tan_wedge = float(np.max(lim / sides)) if np.all(sides > 0) else np.inf
+    values = (intr.resolution, intr.focal_px, intr.near, intr.far, intr.half, intr.tan_half,
+              spec.height, spec.forward_offset, ct, st, disk_radius, disk_height,
+              robot_radius, robot_radius + WHEEL_RADIUS, floor_range, robot_range, tan_wedge)
+    return CameraParams(*(float(x) for x in values), paper_rule=spec.orientation_rule == "paper",
+                        disk_cell=DISK_CELL, robot_cell=ROBOT_CELL,
+                        disk_r2=float(disk_radius) ** 2)
+
+
+def part_table(parts: PartSet, colours: np.ndarray) -> np.ndarray:
+    """The robot parts as the kernel's ``(P, N_PART_COLS)`` table (``PART_*`` columns)."""
+    return np.column_stack([parts.azimuth, parts.centre_t, parts.centre_z, np.cos(parts.angle),
+                            np.sin(parts.angle), parts.half_length, parts.half_width,
+                            colours.astype(np.float64)]).reshape(-1, N_PART_COLS)
+
+
+def angle_table(coarse: float) -> np.ndarray:
+    """The ``angles`` table of ``blobs._rectangle_search``, built with exactly the float
+    operations of ``vrep_blob.rectangle_search`` (so the kernel's angles are its angles)."""
+    offsets = np.array([-2.0, -1.0, 1.0, 2.0])
+    out = np.zeros((4, 5, 5, 5, 5))
+    base = coarse * np.arange(4.0) * 1.0
+    steps = [coarse / 3.0]
+    steps += [steps[0] / 3.0, steps[0] / 3.0 / 3.0]
+    angle = np.empty((4, 5, 5, 5))
+    angle[:] = base[:, None, None, None]
+    for stage, step in enumerate(steps):
+        index = [slice(None)] * 4
+        for o in range(1, 5):
+            index[stage + 1] = o
+            prev = list(index)
+            prev[stage + 1] = 0
+            # every later stage starts from this stage's result
+            angle[tuple(index)] = angle[tuple(prev)] + step * offsets[o - 1]
+    out[..., 0], out[..., 1] = np.cos(angle), np.sin(angle)
+    out[..., 2], out[..., 3] = np.cos(-angle), np.sin(-angle)
+    out[..., 4] = angle
+    return out.reshape(500, 5)
