@@ -33,7 +33,8 @@ from ..appearance import saturated_parts
 from ..geometry import Intrinsics
 from ..spec import BlobObservation, CameraScene, CameraSpec
 from ..vrep_blob import COARSE_STEP, colour_code
-from .params import CameraInputs, CameraParams, angle_table, camera_params, part_table
+from .params import (CameraInputs, CameraParams, angle_table, camera_params, params_record,
+                     part_table)
 
 __all__ = ["FastCamera", "CameraInputs", "CameraParams", "Runs"]
 
@@ -95,8 +96,8 @@ class FastCamera:
                             angle_table(COARSE_STEP))
         key = (float(disk_radius), float(disk_height), float(robot_radius))
         if key not in self._inputs:
-            self._inputs[key] = CameraInputs(camera_params(self.spec, self.intr, *key),
-                                             *self._tables)
+            params = camera_params(self.spec, self.intr, *key)
+            self._inputs[key] = CameraInputs(params_record(params), *self._tables)
         return self._inputs[key]
 
     def _scene_inputs(self, scene: CameraScene) -> CameraInputs:

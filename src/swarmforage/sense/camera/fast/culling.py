@@ -72,7 +72,7 @@ def _build_grid(xy, half, cells):
 
 @borrow
 def candidates(out, b, xy, start, index, cells, half, ox, oy, fx, fy, rx, ry, extent,
-                rng, tan_w):
+               rng, tan_w):
     """Fill ``out`` with the (ascending) indices of the points of trial ``b`` whose circles
     of radius ``extent`` may meet the view's field-of-view wedge within ``rng``; return
     their number (``-1`` if ``out`` may be too small: it needs room for every point of a

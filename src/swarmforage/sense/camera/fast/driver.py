@@ -65,17 +65,17 @@ def _view_runs(v, poses, disks, collected, prm, parts, normals, rows, grids, buf
              st * c + ct * 0.0, st * s + ct * 0.0, st * 0.0 + ct * 1.0)  # up
     tan_w = prm.tan_wedge
     n_d = candidates(cand_d, b, disks, d_start, d_index, d_cells, half, ox,
-                      oy, c, s, s, -c, prm.disk_r, prm.floor_range, tan_w)
+                     oy, c, s, s, -c, prm.disk_r, prm.floor_range, tan_w)
     if n_d < 0:
         return -1
     m = disk_segments(sf, si, prm, rows, cand_d, n_d, disks, collected, b, ox, oy, c, s, s,
-                       -c)
+                      -c)
     if m < 0:
         return -1
     n_r = 0
     if robots > 1:
         n_r = candidates(cand_r, b, poses, r_start, r_index, r_cells, half,
-                          ox, oy, c, s, s, -c, prm.reach, prm.robot_range, tan_w)
+                         ox, oy, c, s, s, -c, prm.reach, prm.robot_range, tan_w)
         if n_r < 0:
             return -1
         for a in range(n_r):
@@ -101,10 +101,11 @@ def buffers(segments, runs, disks, robots, res):
 
 
 @jit
-def _chunk(chunk, chunks, poses, disks, collected, prm, parts, normals, rows, angles, grids,
-           out):
+def _chunk(chunk, chunks, poses, disks, collected, params, parts, normals, rows, angles,
+           grids, out):
     """Views ``[chunk * V / chunks, (chunk + 1) * V / chunks)``, with their own buffers
     (grown and the view redone when one is too small)."""
+    prm = params[0]
     robots = poses.shape[1]
     n_views = poses.shape[0] * robots
     segments, runs = 256, 512
@@ -131,7 +132,7 @@ def _prepare(poses, disks, prm, parts):
 def all_runs(poses, disks, collected, cam, occlude):
     """Every view's runs, ``(R, 1 + RUN_I)`` integers: view, then ``occlusion.RUN_I``
     (the filtered images, e.g. to draw them; the blobs come from :func:`observe`)."""
-    prm, parts, _ = cam
+    prm, parts = cam.params[0], cam.parts
     grids, normals, rows = _prepare(poses, disks, prm, parts)
     segments, runs = 256, 512
     bufs = buffers(segments, runs, disks.shape[1], poses.shape[1], int(prm.res))
@@ -157,16 +158,16 @@ def all_runs(poses, disks, collected, cam, occlude):
 
 
 @jit
-def _observe_serial(poses, disks, collected, prm, parts, angles, out):
-    grids, normals, rows = _prepare(poses, disks, prm, parts)
-    _chunk(0, 1, poses, disks, collected, prm, parts, normals, rows, angles, grids, out)
+def _observe_serial(poses, disks, collected, params, parts, angles, out):
+    grids, normals, rows = _prepare(poses, disks, params[0], parts)
+    _chunk(0, 1, poses, disks, collected, params, parts, normals, rows, angles, grids, out)
 
 
 @nb.njit(cache=True, error_model="numpy", parallel=True)
-def _observe_parallel(poses, disks, collected, prm, parts, angles, out, chunks):
-    grids, normals, rows = _prepare(poses, disks, prm, parts)
+def _observe_parallel(poses, disks, collected, params, parts, angles, out, chunks):
+    grids, normals, rows = _prepare(poses, disks, params[0], parts)
     for chunk in nb.prange(chunks):
-        _chunk(chunk, chunks, poses, disks, collected, prm, parts, normals, rows, angles,
+        _chunk(chunk, chunks, poses, disks, collected, params, parts, normals, rows, angles,
                grids, out)
 
 
@@ -176,13 +177,13 @@ def observe(poses, disks, collected, cam, out, threads):
     valid, and ``(B, N)`` count; they start as ``BlobObservation.empty``. Views are split
     over ``threads`` numba threads when there are enough of them (``PARALLEL_VIEWS``): on
     a busy machine a parallel region waits for every thread to be scheduled."""
-    prm, parts, angles = cam
+    params, parts, angles = cam
     views = poses.shape[0] * poses.shape[1]
     if threads > 1 and views >= PARALLEL_VIEWS:
-        _observe_parallel(poses, disks, collected, prm, parts, angles, out,
+        _observe_parallel(poses, disks, collected, params, parts, angles, out,
                           min(views, 4 * threads))
     else:
-        _observe_serial(poses, disks, collected, prm, parts, angles, out)
+        _observe_serial(poses, disks, collected, params, parts, angles, out)
 
 
 # -- the simulation step's functions ----------------------------------------------------
@@ -203,14 +204,15 @@ def clear_views(b, blobs):
 def new_scratch(cam, n_disks, robots):
     """A view's working buffers (grown on demand by :func:`observe_view`) and the image
     rows' table."""
-    return buffers(256, 512, n_disks, robots, int(cam.params.res)), rows_of(cam.params)
+    prm = cam.params[0]
+    return buffers(256, 512, n_disks, robots, int(prm.res)), rows_of(prm)
 
 
 @jit
 def observe_view(v, p, d, c, cam, normals, rows, grids, bufs, out):
     """View ``v`` of the one-trial slices ``p, d, c`` into ``out``; returns the camera
     buffers, grown (and the view redone) when the view needed more room."""
-    prm, parts, angles = cam
+    prm, parts, angles = cam.params[0], cam.parts, cam.angles
     while not one_view(v, p, d, c, prm, parts, normals, rows, angles, grids, bufs, out):
         bufs = buffers(2 * bufs[0].shape[0], 2 * bufs[2].shape[0], d.shape[1], p.shape[1],
                        int(prm.res))
@@ -237,7 +239,7 @@ def steady_grids(poses, disks):
 @jit
 def first_grids(b, poses, disks, cam):
     """Trial ``b``'s culling grids (kept across steps when :func:`steady_grids`)."""
-    return grids_of(poses[b:b + 1], disks[b:b + 1], cam.params)
+    return grids_of(poses[b:b + 1], disks[b:b + 1], cam.params[0])
 
 
 @jit
@@ -247,7 +249,7 @@ def observe_trial(b, poses, disks, collected, cam, blobs, bufs, rows, grids, ste
     ``culling.grids_of``)."""
     p, d, c, out = trial_slices(b, poses, disks, collected, blobs)
     if not steady:
-        grids = grids_of(p, d, cam.params)
+        grids = grids_of(p, d, cam.params[0])
     normals = normals_of(p, cam.parts)
     for v in range(poses.shape[1]):
         bufs = observe_view(v, p, d, c, cam, normals, rows, grids, bufs, out)
@@ -261,8 +263,8 @@ def trial_views(b, poses, disks, collected, cam, blobs, kept_grids, keep):
     refreshed when ``keep``), and an array for every robot's part normals, to be filled
     by :func:`robot_normals`."""
     p, d, c, out = trial_slices(b, poses, disks, collected, blobs)
-    grids = (with_robots(kept_grids, p, cam.params) if keep
-             else grids_of(p, d, cam.params))
+    grids = (with_robots(kept_grids, p, cam.params[0]) if keep
+             else grids_of(p, d, cam.params[0]))
     normals = np.empty((1, poses.shape[1], cam.parts.shape[0], 2))
     return p, d, c, out, grids, normals
 

@@ -182,6 +182,7 @@ def visible_runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, h
                 continue
             if r == ri.shape[0]:
                 return -1
-            ri[r, 0], ri[r, 1], ri[r, 2], ri[r, 3], ri[r, 4] = si[s, 0], first, last, si[s, 1], si[s, 3]
+            ri[r, 0], ri[r, 1], ri[r, 2] = si[s, 0], first, last
+            ri[r, 3], ri[r, 4] = si[s, 1], si[s, 3]
             r += 1
     return r

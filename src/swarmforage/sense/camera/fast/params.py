@@ -2,13 +2,19 @@
 dimensions: its scalars (:class:`CameraParams`), the robot-part table and the
 rectangle-search angle table, handed to every kernel function as one :class:`CameraInputs`.
 
-No numba here: a record is built in Python once per camera and set of dimensions, and
-numba compiles the kernels for NamedTuples of scalars (field access is a register read).
+The scalars reach the kernels as a one-element numpy record array of ``PARAMS_DTYPE``
+(:func:`params_record`), whose fields are :class:`CameraParams`'s: the kernels read
+``prm.res``, ``prm.focal`` ... from its element. A NamedTuple of scalars would be the
+lighter form, but numba (0.60) cannot hand one to the body of a parallel loop (``prange``)
+when it sits inside a tuple argument or is a local variable ("scalar type ... given for
+non scalar argument", or an internal error), which is how the run kernel and the step
+carry it; an array crosses every such boundary. No numba here: the records are built in
+Python once per camera and set of dimensions.
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import NamedTuple, get_type_hints
 
 import numpy as np
 
@@ -31,7 +37,8 @@ ROBOT_CELL = 1.5
 
 
 class CameraParams(NamedTuple):
-    """The kernel's scalars for one camera and one set of scene dimensions."""
+    """The kernel's scalars for one camera and one set of scene dimensions (the fields of
+    ``PARAMS_DTYPE``)."""
 
     res: float          # image side [px] (a whole number; the kernel computes with it)
     focal: float        # focal length [px]
@@ -56,10 +63,21 @@ class CameraParams(NamedTuple):
     disk_r2: float      # disk_r squared [m^2]
 
 
+#: The record the kernels read :class:`CameraParams` from: one field per field, float64
+#: but for the flag.
+PARAMS_DTYPE = np.dtype([(name, np.bool_ if kind is bool else np.float64)
+                         for name, kind in get_type_hints(CameraParams).items()])
+
+
+def params_record(params: CameraParams) -> np.recarray:
+    """``params`` as the kernels take them: a ``(1,)`` record array of ``PARAMS_DTYPE``."""
+    return np.rec.array([tuple(params)], dtype=PARAMS_DTYPE)
+
+
 class CameraInputs(NamedTuple):
     """Everything the kernel needs besides the scene's arrays (the driver's ``cam``)."""
 
-    params: CameraParams
+    params: np.recarray  # (1,) of PARAMS_DTYPE (params_record)
     parts: np.ndarray   # (P, N_PART_COLS) the robot parts (PART_* columns)
     angles: np.ndarray  # (500, 5) every angle of the rectangle search (angle_table)
 

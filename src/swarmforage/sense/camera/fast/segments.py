@@ -98,11 +98,10 @@ def _disk_rows(prm, dx, dy, ox, oy, fx, fy, rx, ry):
 
 @borrow
 def disk_segments(sf, si, prm, rows, cand, n_cand, disks, collected, b, ox, oy, fx, fy,
-                   rx, ry):
-    """The candidate disks ``cand[:n_cand]`` of trial ``b``
-    in one view: their row segments into ``sf``/``si``; return their number (-1: out of
-    room). One call for all disks: a call per disk, with its array arguments, cost as
-    much as the disk."""
+                  rx, ry):
+    """The candidate disks ``cand[:n_cand]`` of trial ``b`` in one view: their row
+    segments into ``sf``/``si``; return their number (-1: out of room). One call for all
+    disks: a call per disk, with its array arguments, cost as much as the disk."""
     m = 0
     for a in range(n_cand):
         d = cand[a]
@@ -158,9 +157,9 @@ def _part_misses(xc, yc, zc, radius, near, far, focal, half, res):
 
 @borrow
 def robot_segments(sf, si, m, prm, rows, parts, b, k, poses, normals, frame):
-    """Every part of robot ``k`` of trial ``b`` in one view
-    (``frame``: origin, right, axis, up as 12 floats; ``normals``: cos and sin of every
-    part's azimuth in the world): append their row segments from row ``m``; return the
+    """Every part of robot ``k`` of trial ``b`` in one view (``frame``: origin, right,
+    axis, up as 12 floats; ``normals``: cos and sin of every part's azimuth in the
+    world): append their row segments from row ``m``; return the
     new count (-1: out of room). Parts facing away or covering no pixel centre
     (``_part_misses``) are dropped here, before the call that projects the others: a
     call with this many array arguments costs more than the tests."""
@@ -189,8 +188,8 @@ def robot_segments(sf, si, m, prm, rows, parts, b, k, poses, normals, frame):
 
 @borrow
 def _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame):
-    """Part ``p`` of robot ``k`` (facing the camera) of trial ``b``
-    in one view: append its row segments."""
+    """Part ``p`` of robot ``k`` (facing the camera) of trial ``b`` in one view: append
+    its row segments."""
     res, focal, half, near, far = (prm.res, prm.focal, prm.half, prm.near,
                                    prm.far)
     body_radius = prm.robot_r
@@ -203,7 +202,9 @@ def _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame):
     tx, ty = rx_ + body_radius * nx, ry_ + body_radius * ny
     tgx, tgy, tgz = -ny, nx, 0.0
     relx, rely, relz = tx - ox, ty - oy, 0.0 - oz
-    m1, m2, ca, sa, hl, hw = parts[p, PART_CENTRE_T], parts[p, PART_CENTRE_Z], parts[p, PART_COS], parts[p, PART_SIN], parts[p, PART_HALF_LENGTH], parts[p, PART_HALF_WIDTH]
+    m1, m2 = parts[p, PART_CENTRE_T], parts[p, PART_CENTRE_Z]
+    ca, sa = parts[p, PART_COS], parts[p, PART_SIN]
+    hl, hw = parts[p, PART_HALF_LENGTH], parts[p, PART_HALF_WIDTH]
     ymin = INF
     xpmin, xpmax, ypmin, ypmax = INF, -INF, INF, -INF
     any_front, all_front = False, True
