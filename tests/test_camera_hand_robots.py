@@ -1,6 +1,6 @@
 """A neighbouring e-puck seen side-on, head-on and at 45 deg, worked out by hand.
 
-The cameras (reference renderer, fast numpy path, compiled kernel) all take the robot's
+Both cameras (the reference renderer and the fast, compiled camera) take the robot's
 parts from ``camera.appearance``; those numbers are what is under test here, so this file
 does not import them. It restates the documented e-puck from its dimensions and projects
 it with its own few lines of ray casting, and for the faces that look straight at the
@@ -28,7 +28,6 @@ import numpy as np
 import pytest
 from scipy import ndimage
 
-from swarmforage import accel
 from swarmforage.sense.camera import (COLOUR_RED, CameraScene, CameraSpec, FastCamera,
                                 ReferenceCamera)
 
@@ -132,14 +131,10 @@ def fast_red(scene: CameraScene) -> np.ndarray:
 
 
 def observe(path: str, scene: CameraScene):
-    """Blobs of robot 0 by ``path``: the reference, the fast numpy path or the kernel."""
+    """Blobs of robot 0 by ``path``: the reference or the fast camera."""
     if path == "reference":
         return ReferenceCamera(CameraSpec(model="reference", max_blobs=32)).observe(scene)
-    previous = accel.use_numba(path == "kernel")
-    try:
-        return FastCamera(CameraSpec(max_blobs=32)).observe(scene)
-    finally:
-        accel.use_numba(previous)
+    return FastCamera(CameraSpec(max_blobs=32)).observe(scene)
 
 
 # ------------------------------------------------------------------ closed-form pixels
@@ -219,9 +214,9 @@ def expected_blobs(facing: float) -> list[dict]:
 
 
 @pytest.mark.parametrize("facing", [90.0, 0.0, 45.0])
-@pytest.mark.parametrize("path", ["reference", "numpy", "kernel"])
+@pytest.mark.parametrize("path", ["reference", "fast"])
 def test_blobs_match_the_hand_computed_parts(facing, path):
-    """Every camera path reports one red blob per visible part with the hand-computed
+    """Both cameras report one red blob per visible part with the hand-computed
     pixel count; the LEDs are axis-aligned (orientation 0, box = pixel extents); the
     side-on wheel bar reports V-REP's -45 deg (the bar's 45 deg, sign flipped) within the
     search's finest step, is centred on the projected wheel centre (64, 58.56) and is as

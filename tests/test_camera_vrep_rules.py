@@ -1,4 +1,5 @@
-"""V-REP's colour filter and blob rules (``camera.vrep_blob``) and the run-based version."""
+"""V-REP's colour filter and blob rules (``camera.vrep_blob``) and the fast camera's run-based
+version of them (``camera.fast.blobs``)."""
 
 from __future__ import annotations
 
@@ -7,8 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from swarmforage.sense.camera import COLOUR_GREEN, COLOUR_NONE, COLOUR_RED
-from swarmforage.sense.camera.runs import Runs, blobs_from_runs
+from swarmforage.sense.camera import COLOUR_GREEN, COLOUR_NONE, COLOUR_RED, CameraSpec, FastCamera
 from swarmforage.sense.camera.vrep_blob import (blob_mask, detect, keep_saturated, rectangle_search)
 
 
@@ -128,7 +128,8 @@ def test_centroid_colour_can_be_none_for_a_ring():
     assert colours == sorted([COLOUR_RED, COLOUR_RED])
 
 
-def image_runs(mask, view=0):
+def image_runs(mask):
+    """The runs of a boolean image: rows, first and last columns."""
     rows, c0, c1 = [], [], []
     for j in range(mask.shape[0]):
         i = 0
@@ -143,36 +144,54 @@ def image_runs(mask, view=0):
                 i = k + 1
             else:
                 i += 1
-    n = len(rows)
-    return (np.full(n, view), np.array(rows, dtype=np.int64), np.array(c0, dtype=np.int64),
-            np.array(c1, dtype=np.int64))
+    return rows, c0, c1
+
+
+def kernel_blobs(views, res, slots):
+    """The fast camera's blob stage (``fast.blobs.view_blobs``) on the runs of each image
+    of ``views`` (one trial, a robot per image, every run one green disk's): the packed
+    ``(floats (6, 1, V, slots), colour, source, valid, count)``."""
+    from swarmforage.sense.camera.fast import blobs, driver
+    cam = FastCamera(CameraSpec(resolution=res, max_blobs=slots)).kernel_inputs(0.05, 0.002,
+                                                                                0.037)
+    shape = (1, len(views), slots)
+    out = (np.zeros((6, *shape)), np.zeros(shape, np.int8), np.zeros(shape, np.int32),
+           np.zeros(shape, np.bool_), np.zeros(shape[:2], np.int32))
+    for v, mask in enumerate(views):
+        rows, c0, c1 = image_runs(mask)
+        n = len(rows)
+        bufs = driver.buffers(1, n, 1, 1, res)
+        ri = bufs[2]
+        ri[:n, 0], ri[:n, 1], ri[:n, 2], ri[:n, 3], ri[:n, 4] = rows, c0, c1, 0, COLOUR_GREEN
+        blobs.view_blobs(ri, n, cam.params[0], cam.angles, 1, 0, v, out, bufs[7], bufs[8],
+                         bufs[9], bufs[10])
+    return out
 
 
 @pytest.mark.parametrize("seed", range(4))
 def test_runs_equal_image_blob_detection(seed):
-    """Blob detection on runs gives exactly V-REP's numbers on random images."""
+    """The fast camera's blob detection on runs gives exactly V-REP's numbers on random
+    images (V-REP's rules on the drawn image: ``vrep_blob.detect``)."""
     rng = np.random.default_rng(seed)
-    res = 32
+    res, slots = 32, 256
     views = []
     for v in range(3):
         mask = rng.uniform(size=(res, res)) < 0.35
         mask[rng.uniform(size=(res, res)) < 0.5] = False
         views.append(mask)
-    parts = [image_runs(m, v) for v, m in enumerate(views)]
-    view, row, c0, c1 = (np.concatenate(x) for x in zip(*parts))
-    runs = Runs(view=view, row=row, c0=c0, c1=c1, item=np.zeros_like(view),
-                colour=np.full(view.shape, COLOUR_GREEN, dtype=np.int8))
-    got = blobs_from_runs(runs, res, n_disks=1, n_robots=1)
+    floats, colour, source, valid, count = kernel_blobs(views, res, slots)
     for v, mask in enumerate(views):
         img = np.where(mask[..., None], (0.0, 1.0, 0.0), 0.0)
-        _, count, want = detect(img)
-        mine = got.view == v
-        assert mine.sum() == count
+        _, n_blobs, want = detect(img)
+        assert count[0, v] == n_blobs < slots
+        mine = valid[0, v]
+        assert mine.sum() == n_blobs and (source[0, v][mine] == 0).all()
+        size, orient, x, y = (f[0, v][mine] for f in floats[:4])
+        assert np.all(np.diff(size) <= 0)  # packed largest first
         key_w = np.lexsort((want["y"], want["x"], want["size"]))
-        order_g = np.lexsort((got.cy[mine], got.cx[mine], got.size[mine]))
-        np.testing.assert_allclose(got.size[mine][order_g] / res ** 2, want["size"][key_w])
-        np.testing.assert_allclose(got.orientation[mine][order_g], want["orientation"][key_w],
-                                   atol=1e-12)
-        np.testing.assert_allclose(got.cx[mine][order_g] / res, want["x"][key_w], atol=1e-12)
-        np.testing.assert_allclose(got.cy[mine][order_g] / res, want["y"][key_w], atol=1e-12)
-        np.testing.assert_array_equal(got.colour[mine][order_g], want["colour"][key_w])
+        order_g = np.lexsort((y, x, size))
+        np.testing.assert_allclose(size[order_g], want["size"][key_w])
+        np.testing.assert_allclose(orient[order_g], want["orientation"][key_w], atol=1e-12)
+        np.testing.assert_allclose(x[order_g], want["x"][key_w], atol=1e-12)
+        np.testing.assert_allclose(y[order_g], want["y"][key_w], atol=1e-12)
+        np.testing.assert_array_equal(colour[0, v][mine][order_g], want["colour"][key_w])

@@ -81,7 +81,7 @@ def test_one_large_trial_with_its_robots_on_threads(monkeypatch):
     import numba
     if numba.get_num_threads() < 2:
         skip_or_fail("needs two numba threads (NUMBA_NUM_THREADS >= 2)")
-    from swarmforage.sense.camera import driver
+    from swarmforage.sense.camera.fast import driver
     monkeypatch.setattr(driver, "PARALLEL_VIEWS", 100)
     assert run_kernel._pick_loop(1, 150).func is run_kernel.run_robots_parallel
     scenario = scenario_from_dict({
