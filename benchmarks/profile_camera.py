@@ -2,11 +2,11 @@
 
 ``PYTHONPATH=src python -m benchmarks.profile_camera [--repeats 7] [--counts]``
 
-Times ``fast_kernel``'s serial path (one core, CPU time, median of repeats) on three kinds
-of scenes: the suite's random 5-robot scenes, states of the paper's simulation (40 seeds,
-snapshots along 60 s) and one state of the 1,000-robot scaled scene. ``--counts`` adds the
-work per view (segments, runs, blobs, run end points per blob) from the numpy path, which
-produces the same segments and runs as the kernel. ``--scenes FILE.npz`` keeps the scenes
+Times the kernel's serial path (``camera.fast.driver.observe`` on one thread: one core,
+CPU time, median of repeats) on three kinds of scenes: the suite's random 5-robot scenes,
+states of the paper's simulation (40 seeds, snapshots along 60 s) and one state of the
+1,000-robot scaled scene. ``--counts`` adds the work per view (runs, runs of robot parts,
+blobs, run end points per blob; ``FastCamera.runs``). ``--scenes FILE.npz`` keeps the scenes
 (built once, then loaded), so that variants of the kernel see the very same views.
 """
 
@@ -20,7 +20,8 @@ import time
 import numpy as np
 
 from swarmforage import Simulation
-from swarmforage.sense.camera import CameraScene, FastCamera, fast_kernel
+from swarmforage.sense.camera import CameraScene, FastCamera
+from swarmforage.sense.camera.fast import driver
 from swarmforage.sense.camera.scenes import random_scene
 
 from . import scenes
@@ -86,8 +87,7 @@ def time_per_view(camera: FastCamera, scene: CameraScene, repeats: int) -> float
     poses = np.ascontiguousarray(scene.poses, dtype=np.float64)
     disks = np.ascontiguousarray(scene.disks_xy, dtype=np.float64)
     collected = np.ascontiguousarray(scene.collected, dtype=np.bool_)
-    prm, *tables = camera.kernel_inputs(scene.disk_radius, scene.disk_height,
-                                        scene.robot_radius)
+    cam = camera.kernel_inputs(scene.disk_radius, scene.disk_height, scene.robot_radius)
     shape = (*poses.shape[:2], camera.spec.max_blobs)
     out = (np.zeros((6, *shape)), np.zeros(shape, np.int8), np.zeros(shape, np.int32),
            np.zeros(shape, bool), np.zeros(shape[:2], np.int32))
@@ -97,23 +97,19 @@ def time_per_view(camera: FastCamera, scene: CameraScene, repeats: int) -> float
     for _ in range(repeats + 1):
         start = time.process_time()
         for _ in range(loops):
-            fast_kernel._observe_serial(poses, disks, collected, prm, *tables, out)
+            driver.observe(poses, disks, collected, cam, out, 1)
         samples.append((time.process_time() - start) / (loops * views))
     return statistics.median(samples[1:]) * 1e6
 
 
 def work_counts(camera: FastCamera, scene: CameraScene) -> dict[str, float]:
-    """Mean segments, runs, blobs per view and mean run end points per blob."""
-    from swarmforage.sense.camera.runs import blobs_from_runs
+    """Mean runs (all, of robot parts) and blobs per view, mean run end points per blob."""
     views = scene.poses.shape[0] * scene.poses.shape[1]
-    seg = camera.segments(scene)
     runs = camera.runs(scene)
-    blobs = blobs_from_runs(runs, camera.intr.resolution, scene.disks_xy.shape[1],
-                            scene.poses.shape[1])
-    robot_seg = int(np.count_nonzero(seg.item < 0))
-    return {"segments": len(seg) / views, "robot segments": robot_seg / views,
-            "runs": runs.row.shape[0] / views, "blobs": blobs.size.shape[0] / views,
-            "points/blob": 2 * runs.row.shape[0] / max(blobs.size.shape[0], 1)}
+    blobs = int(camera.observe(scene).count.sum())
+    return {"runs": runs.row.shape[0] / views,
+            "robot runs": np.count_nonzero(runs.item < 0) / views, "blobs": blobs / views,
+            "points/blob": 2 * runs.row.shape[0] / max(blobs, 1)}
 
 
 def main() -> None:
