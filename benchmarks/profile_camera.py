@@ -108,7 +108,7 @@ def work_counts(camera: FastCamera, scene: CameraScene) -> dict[str, float]:
     runs = camera.runs(scene)
     blobs = int(camera.observe(scene).count.sum())
     return {"runs": runs.row.shape[0] / views,
-            "robot runs": np.count_nonzero(runs.item < 0) / views, "blobs": blobs / views,
+            "robot runs": int(np.count_nonzero(runs.item < 0)) / views, "blobs": blobs / views,
             "points/blob": 2 * runs.row.shape[0] / max(blobs, 1)}
 
 
