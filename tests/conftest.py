@@ -12,8 +12,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 import pytest
 
-from swarmforage.scenario import (ArenaSpec, DisksSpec, RobotsSpec, RunSpec, Scenario,
-                                  scenario_from_dict)
+from swarmforage.scenario import Scenario, scenario_from_dict
 
 
 def make_scenario(poses, disks=(), *, side: float = 2.95, duration: float = 5.0,

@@ -30,7 +30,7 @@ from .act import act_batch, act_params, act_trial
 from .controllers.compiled import CompiledController, decide, specialised
 from .recording import record_block, record_trial, recorded_frames
 from .sense import proximity
-from .sense.camera import driver as camera
+from .sense.camera.fast import driver as camera
 
 nb = load_numba()
 

@@ -28,8 +28,7 @@ import numpy as np
 
 from ..accel import jit, threads
 from . import proximity
-from .camera import driver as camera_driver
-from .camera import fast_kernel
+from .camera.fast import driver as camera_driver
 from .camera.spec import BlobObservation, CameraScene
 
 #: The sensors every robot carries, in the record's field order.
@@ -121,8 +120,8 @@ def sense_batch(readings: Readings, world, scenario, prox, noise, camera, timer=
     if hasattr(camera, "kernel_inputs"):
         out = readings.camera_out()
         clear(out)
-        fast_kernel.observe(world.poses, world.disks_xy, collected,
-                            *camera_inputs(camera, scenario), out, threads())
+        camera_driver.observe(world.poses, world.disks_xy, collected,
+                              camera_inputs(camera, scenario), out, threads())
     else:
         seen = camera.observe(CameraScene(
             poses=world.poses, disks_xy=world.disks_xy, collected=collected,
