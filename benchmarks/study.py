@@ -35,7 +35,7 @@ def simulate(workers: int = 2) -> float:
     """Wall seconds to simulate the study on ``workers`` processes, batches grouped as
     ``reproduce`` groups them (forked after a warm-up here, so that workers inherit the
     loaded kernels; what ``reproduce`` does, without writing results). ``workers=1``: in
-    this process, where the run kernel spreads each group's trials over numba's threads."""
+    this process, where the compiled loop spreads each group's trials over numba's threads."""
     groups = group_batches(_study_batches(), workers)
     simulate_group(groups[-1][:1])  # warm-up in the parent: kernels load before the fork
     if workers == 1:

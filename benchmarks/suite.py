@@ -77,7 +77,7 @@ def measure(case: Case, repeat: int) -> Row:
 def simulation_case(group: str, scenario: Scenario, batch: int, duration: float,
                     note: str = "") -> Case:
     """``batch`` trials of round 1 of ``scenario`` run for ``duration`` simulated s, as the
-    product runs them (``Simulation.run``: the compiled run kernel where it applies)."""
+    product runs them (``Simulation.run``: the compiled loop where it applies)."""
     steps = round(duration / scenario.physics.dt)
 
     def prepare() -> Callable[[], object]:

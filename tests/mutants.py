@@ -15,9 +15,10 @@ the cache. Exit status:
 0 when every mutant is killed, 1 when one survives, 2 on a patch that no longer applies
 (the source moved on: update the mutant's text).
 
-Where a stage has a numpy path and a kernel, patches change both alike, so that the
-bit-identity tests of the two paths cannot be what kills them: each mutant is a consistent bug in the model, which
-only an independent oracle catches. docs/testing.md lists the mutants and their killers.
+Each stage has one implementation, so a mutant changes the model wherever it runs (both
+loops of the step alike), and the tests that compare the loops cannot be what kills it:
+each mutant is a consistent bug in the model, which only an independent oracle catches.
+docs/testing.md lists the mutants and their killers.
 """
 
 from __future__ import annotations

@@ -68,11 +68,6 @@ def _cache_dir() -> str:
 numba.config.CACHE_DIR = _cache_dir()
 
 
-def load_numba():
-    """numba, its cache directory set (kernel modules import numba through here)."""
-    return numba
-
-
 #: The decorator of every compiled function: cached, numpy's error model (a division by
 #: zero gives inf or nan, as the equations' numpy forms did, instead of raising).
 jit = numba.njit(cache=True, error_model="numpy")

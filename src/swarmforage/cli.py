@@ -85,7 +85,8 @@ def _user_errors(command: Callable) -> Callable:
 
 _WORKERS = click.option("--workers", type=int, default=None,
                         help="Processes that run batches in parallel (1: no pool). Default: "
-                             "1 when the compiled run kernel runs every batch (it uses every "
+                             "1 when every batch takes the compiled step (a compiled "
+                             "controller, compiled stages: it uses every "
                              "core through threads), else one per core.")
 _JSON = click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON "
                      "(per scenario and round: every trial's value, mean, std, 68 % ranges) "

@@ -16,17 +16,14 @@ import math
 
 import numpy as np
 
-from .accel import load_numba
-
-nb = load_numba()
+from .accel import jit
 
 #: Swarms up to this size search pairs densely; larger ones use a cell list.
 DENSE_LIMIT = 64
 
-_jit = nb.njit(cache=True, error_model="numpy")
 
 
-@_jit
+@jit
 def grid(xy, cell):
     """Cell list of one trial's points ``(N, 2)``: (origin x, origin y, size, cells per
     side, start, index); ``index`` lists the points cell by cell, in increasing order."""
@@ -55,7 +52,7 @@ def grid(xy, cell):
     return x0, y0, size, side, start, index
 
 
-@_jit
+@jit
 def maybe_grid(xy, cell, dense):
     """``grid`` of the points, or a one-cell stand-in where the dense test is used."""
     if dense:
@@ -63,7 +60,7 @@ def maybe_grid(xy, cell, dense):
     return grid(xy, cell)
 
 
-@_jit
+@jit
 def sort_ascending(out, n):
     """Insertion sort of ``out[:n]`` in place (short lists, mostly in order already)."""
     for a in range(1, n):
@@ -75,7 +72,7 @@ def sort_ascending(out, n):
         out[k + 1] = v
 
 
-@_jit
+@jit
 def near(out, xy, px, py, skip, grid, reach2, dense):
     """Fill ``out`` with the points of ``xy`` (other than index ``skip``) within
     sqrt(``reach2``) of ``(px, py)``, in increasing order; return their number. The
@@ -104,7 +101,7 @@ def near(out, xy, px, py, skip, grid, reach2, dense):
     return count
 
 
-@_jit
+@jit
 def neighbours(out, xy, i, grid, reach2, dense):
     """:func:`near` for robot ``i`` itself: the other robots within reach."""
     return near(out, xy, xy[i, 0], xy[i, 1], i, grid, reach2, dense)

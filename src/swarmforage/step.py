@@ -22,17 +22,16 @@ from __future__ import annotations
 import functools
 from collections.abc import Callable
 
+import numba
 import numpy as np
 
 from . import sense
-from .accel import jit, jit_parallel, load_numba, parallel_enabled
+from .accel import jit, jit_parallel, parallel_enabled
 from .act import act_batch, act_params, act_trial
 from .controllers.compiled import CompiledController, decide, specialised
 from .recording import record_block, record_trial, recorded_frames
 from .sense import proximity
 from .sense.camera.fast import driver as camera
-
-nb = load_numba()
 
 #: Steps per compiled call: progress is reported between calls; each call is one parallel
 #: region (10 s of simulated time at dt = 50 ms).
@@ -97,7 +96,7 @@ def run_serial(first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
 def run_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
                  memory, keys, state, command, act_prm, newly, collected, record, counts):
     """:func:`run_trial` for every trial, trials spread over numba's threads."""
-    for b in nb.prange(world.poses.shape[0]):
+    for b in numba.prange(world.poses.shape[0]):
         run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam,
                   ctl, memory, keys, state, command, act_prm, newly, collected, record,
                   counts)
@@ -117,7 +116,7 @@ def run_robots_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, 
     blobs = (blob_floats, obs.blob_colour, obs.blob_source, obs.blob_valid, obs.blob_count)
     kept_grids = camera.first_grids(0, poses, disks, cam)  # one trial: disks kept
     for b in range(batch):
-        for chunk in nb.prange(chunks):
+        for chunk in numba.prange(chunks):
             for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
                 state[b, i] = decide(ctl, obs, b, i, first, first * dt, memory, keys[b],
                                      command)
@@ -131,10 +130,10 @@ def run_robots_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, 
             p, d_, c, out, grids, normals = camera.trial_views(b, poses, disks, collected,
                                                                cam, blobs, kept_grids,
                                                                batch == 1)
-            for chunk in nb.prange(chunks):  # every view reads every robot's normals
+            for chunk in numba.prange(chunks):  # every view reads every robot's normals
                 for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
                     camera.robot_normals(normals, p, cam, i)
-            for chunk in nb.prange(chunks):
+            for chunk in numba.prange(chunks):
                 near = np.empty(robots, np.int64)
                 trig = np.empty((prox.angles.shape[0], 6))
                 bufs, rows = camera.new_scratch(cam, n_disks, robots)
@@ -182,7 +181,7 @@ def _pick_loop(batch: int, robots: int, controller: type = CompiledController) -
     enough work to pay for a parallel region per step); else one thread. The loops of
     ``controller``'s class (see ``controllers.compiled.specialised``)."""
     loops = specialised(controller, CONTROLLER_KERNELS)
-    threads = nb.get_num_threads() if parallel_enabled() else 1
+    threads = numba.get_num_threads() if parallel_enabled() else 1
     if threads > 1 and batch >= threads:
         return loops["run_parallel"]
     if threads > 1 and batch * robots >= camera.PARALLEL_VIEWS:

@@ -13,10 +13,11 @@ from __future__ import annotations
 import functools
 from typing import TYPE_CHECKING, NamedTuple
 
+import numba
 import numpy as np
 
 from .. import epuck
-from ..accel import load_numba, parallel_enabled
+from ..accel import jit, jit_parallel, parallel_enabled
 from ..task.collection import collect
 from .contacts import (OVERLAP_TOLERANCE, PUSH_ITERATIONS, KinematicContacts, make_contacts,
                        resolve)
@@ -27,8 +28,6 @@ if TYPE_CHECKING:
     from ..scenario import PhysicsSpec
     from ..world import World
 
-nb = load_numba()
-
 __all__ = ["ActParams", "act_params", "act_trial", "act_batch", "make_contacts",
            "KinematicContacts", "OVERLAP_TOLERANCE", "PUSH_ITERATIONS", "PARALLEL_ROBOTS"]
 
@@ -36,7 +35,6 @@ __all__ = ["ActParams", "act_params", "act_trial", "act_batch", "make_contacts",
 #: machine a parallel region waits for every thread, so small batches stay on one.
 PARALLEL_ROBOTS = 2000
 
-_jit = nb.njit(cache=True, error_model="numpy")
 
 
 class ActParams(NamedTuple):
@@ -85,7 +83,7 @@ def act_params(ph: PhysicsSpec, radius: float, half: float, collect_radius: floa
         tolerance=OVERLAP_TOLERANCE, iterations=PUSH_ITERATIONS)
 
 
-@_jit
+@jit
 def _motors(b, wheels, command, prm):
     """Trial ``b``'s wheel speeds one sub-step on, in place."""
     for i in range(wheels.shape[1]):
@@ -94,14 +92,14 @@ def _motors(b, wheels, command, prm):
                                              prm.motor, prm.lag, prm.accel, prm.max_wheel)
 
 
-@_jit
+@jit
 def _collect_trial(b, disks, collected_by, collected_step, step, prm, newly, xy, near):
     """Trial ``b``'s collection from its robots' positions ``xy`` ``(N, 2)``."""
     collect(xy, disks[b], collected_by[b], collected_step[b], step, prm.collect2, newly[b],
             near)
 
 
-@_jit
+@jit
 def _act(b, poses, wheels, disks, collected_by, collected_step, command, step, prm, newly):
     """:func:`act_trial` on the world's arrays (what a parallel loop can pass)."""
     n = poses.shape[1]
@@ -124,7 +122,7 @@ def _act(b, poses, wheels, disks, collected_by, collected_step, command, step, p
     _collect_trial(b, disks, collected_by, collected_step, step, prm, newly, xy, near)
 
 
-@_jit
+@jit
 def act_trial(b, world, command, step, prm, newly):
     """The kinematic act stage of trial ``b`` of ``world`` (a :class:`~swarmforage.world.
     World`), in place: per sub-step the motors, every robot's arc, contacts; then the
@@ -133,7 +131,7 @@ def act_trial(b, world, command, step, prm, newly):
          world.collected_step, command, step, prm, newly)
 
 
-@_jit
+@jit
 def _act_serial(poses, wheels, disks, collected_by, collected_step, command, step, prm,
                 newly):
     for b in range(poses.shape[0]):
@@ -141,21 +139,21 @@ def _act_serial(poses, wheels, disks, collected_by, collected_step, command, ste
              newly)
 
 
-@nb.njit(cache=True, error_model="numpy", parallel=True)
+@jit_parallel
 def _act_parallel(poses, wheels, disks, collected_by, collected_step, command, step, prm,
                   newly):
-    for b in nb.prange(poses.shape[0]):
+    for b in numba.prange(poses.shape[0]):
         _act(b, poses, wheels, disks, collected_by, collected_step, command, step, prm,
              newly)
 
 
-@_jit
+@jit
 def _motors_batch(wheels, command, prm):
     for b in range(wheels.shape[0]):
         _motors(b, wheels, command, prm)
 
 
-@_jit
+@jit
 def _collect_batch(poses, disks, collected_by, collected_step, step, prm, newly):
     near = np.empty(max(poses.shape[1], 1), np.int64)
     for b in range(poses.shape[0]):

@@ -15,14 +15,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..accel import load_numba
+from ..accel import jit
 from ..errors import ConfigError
 from ..neighbours import DENSE_LIMIT, maybe_grid, neighbours
 
 if TYPE_CHECKING:
     from ..scenario import PhysicsSpec
-
-nb = load_numba()
 
 #: Largest overlap [m] tolerated after contact resolution (then moves are undone); our
 #: choice, far below any length the model resolves (1e-9 m against 7.4 cm bodies).
@@ -31,22 +29,21 @@ OVERLAP_TOLERANCE = 1e-9
 #: them are undone).
 PUSH_ITERATIONS = 8
 
-_jit = nb.njit(cache=True, error_model="numpy")
 
 
-@_jit
+@jit
 def _clip(x, lo, hi):
     return min(max(x, lo), hi)
 
 
-@_jit
+@jit
 def _clamp(xy, radius, half):
     for i in range(xy.shape[0]):
         xy[i, 0] = _clip(xy[i, 0], -half + radius, half - radius)
         xy[i, 1] = _clip(xy[i, 1], -half + radius, half - radius)
 
 
-@_jit
+@jit
 def resolve(previous, xy, radius, half, tolerance, iterations, near, push, stuck):
     """Positions ``xy`` ``(N, 2)`` of one trial, in place, made free of overlaps and inside
     the walls (``previous``: the positions before the move, non-overlapping; ``near``,

@@ -6,14 +6,11 @@ import math
 
 import numpy as np
 
-from ..accel import load_numba
-
-nb = load_numba()
-
-_jit = nb.njit(cache=True, error_model="numpy")
+from ..accel import jit
 
 
-@_jit
+
+@jit
 def arc(x, y, theta, left, right, h, wheel_radius, wheel_distance):
     """The pose (x [m], y [m], heading [rad] in [-pi, pi)) after driving the wheel speeds
     ``left``, ``right`` [rad/s] for ``h`` [s] from ``(x, y, theta)``: along a circle, or a

@@ -10,24 +10,21 @@ Commands and speeds are clamped to the e-puck's wheel speed limit (``epuck.MAX_W
 
 from __future__ import annotations
 
-from ..accel import load_numba
-
-nb = load_numba()
+from ..accel import jit
 
 #: Motor model names, in the order of their codes.
 MOTOR_MODELS = ("instant", "lag", "limited")
 INSTANT, LAG, LIMITED = range(3)
 
-_jit = nb.njit(cache=True, error_model="numpy")
 
 
-@_jit
+@jit
 def clip(x, lo, hi):
     """``x`` within [lo, hi] (``np.clip`` of one number)."""
     return min(max(x, lo), hi)
 
 
-@_jit
+@jit
 def wheel_speed(now, command, model, lag, accel, limit):
     """A wheel's speed [rad/s] one sub-step after speed ``now`` under ``command``: model
     ``model`` (a code above), ``lag`` the lag factor, ``accel`` the change bound [rad/s]

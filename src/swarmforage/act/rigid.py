@@ -8,7 +8,7 @@ control body that moves at the velocity its wheels ask for, through a pivot join
 by the friction force) and a gear joint (bounded by the friction torque), both with no
 position correction. A robot therefore drives as its wheels say while nothing is in the
 way, slides along walls, and pushes or is pushed by other robots. Walls are static segments.
-This stage runs in Python, per step: batches with it never use the compiled run kernel.
+This stage runs in Python, per step: batches with it never use the compiled loop.
 """
 
 from __future__ import annotations

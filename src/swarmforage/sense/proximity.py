@@ -19,14 +19,12 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from ..accel import load_numba
+from ..accel import jit
 from ..neighbours import DENSE_LIMIT, maybe_grid, neighbours
 from ..rng import TrialRandom
 
 if TYPE_CHECKING:
     from ..scenario import ProximitySpec
-
-nb = load_numba()
 
 #: Sensor directions [deg], ePuck_proxSensor1..8, 0 = forward, positive = left (scene decode).
 VREP_ANGLES_DEG = (90.0, 45.0, 15.0, -15.0, -45.0, -90.0, -145.0, 145.0)
@@ -35,7 +33,6 @@ EPUCK_ANGLES_DEG = (90.0, 49.0, 17.0, -17.0, -49.0, -90.0, -150.0, 150.0)
 #: Random stream of the sensor noise (see :class:`~swarmforage.rng.TrialRandom`).
 NOISE_STREAM = 1
 
-_jit = nb.njit(cache=True, error_model="numpy")
 
 
 class ProximityParams(NamedTuple):
@@ -112,12 +109,12 @@ def read_proximity(poses: np.ndarray, spec: ProximitySpec, arena_half: float,
 _NO_NOISE = np.zeros((0, 0, 0))
 
 
-@_jit
+@jit
 def _wrap(a):
     return (a + np.pi) % (2.0 * np.pi) - np.pi
 
 
-@_jit
+@jit
 def trial_grid(b, poses, prm):
     """What :func:`read_robot` shares across the robots of trial ``b``: their positions and
     their cell list (a stand-in for small swarms, which pair densely)."""
@@ -125,7 +122,7 @@ def trial_grid(b, poses, prm):
     return xy, maybe_grid(xy, prm.reach, xy.shape[0] <= DENSE_LIMIT)
 
 
-@_jit
+@jit
 def _sensor_directions(th, angles, half_open, trig):
     """``trig[s]``: cos and sin of sensor ``s``'s direction and of its cone's two edges,
     for a robot heading ``th`` (shared by the walls and every neighbour)."""
@@ -138,7 +135,7 @@ def _sensor_directions(th, angles, half_open, trig):
         trig[s, 4], trig[s, 5] = math.cos(edge), math.sin(edge)
 
 
-@_jit
+@jit
 def read_robot(b, i, poses, prm, noise, out, near, xy, grid, trig):
     """Every sensor reading of robot ``i`` of trial ``b`` into ``out[b, i]``: nearest wall
     or robot point in the cone, ``noise[b, i]`` (already scaled; unused unless
@@ -217,7 +214,7 @@ def read_robot(b, i, poses, prm, noise, out, near, xy, grid, trig):
             out[b, i, s] = prm.no_detection
 
 
-@_jit
+@jit
 def read_trial(b, poses, prm, noise, out, near):
     """:func:`read_robot` for every robot of trial ``b``."""
     xy, grid = trial_grid(b, poses, prm)
@@ -226,7 +223,7 @@ def read_trial(b, poses, prm, noise, out, near):
         read_robot(b, i, poses, prm, noise, out, near, xy, grid, trig)
 
 
-@_jit
+@jit
 def read(poses, prm, noise, out):
     """:func:`read_trial` for every trial."""
     near = np.empty(max(poses.shape[1], 1), np.int64)

@@ -8,18 +8,15 @@ import math
 
 import numpy as np
 
-from ..accel import load_numba
+from ..accel import jit
 from ..neighbours import maybe_grid, near
-
-nb = load_numba()
 
 #: Robot x disk counts up to which collection tests all pairs (above: a cell list).
 DENSE_COLLECT = 4096
 
-_jit = nb.njit(cache=True, error_model="numpy")
 
 
-@_jit
+@jit
 def collect(xy, disks, collected_by, collected_step, step, limit, newly, close):
     """One trial's collection at step ``step``: robots at ``xy`` ``(N, 2)``, disks at
     ``disks`` ``(D, 2)``, ``limit`` the squared collection radius [m^2]. Writes

@@ -13,12 +13,13 @@ packs them.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from llvmlite import ir
 
-from .scalar import INF, borrow, lower, minf, maxf, nb, upper
+from .scalar import INF, borrow, lower, maxf, minf, upper
 
-cgutils, types = nb.core.cgutils, nb.types
+cgutils, types = numba.core.cgutils, numba.types
 
 
 @borrow
@@ -52,7 +53,7 @@ def _union(parent, a, b):
             parent[ra] = rb
 
 
-@nb.extending.intrinsic
+@numba.extending.intrinsic
 def _boxes_vector(typingctx, px, py, m, c, s):
     """The bounding boxes of the points ``px, py[:m]`` rotated by 4 angles (cos ``c``,
     sin ``s``, 4-tuples): per angle its x min, x max, y min, y max, as 16 floats.
@@ -114,7 +115,7 @@ def _boxes_python(px, py, m, c, s):
     return tuple(out)
 
 
-_boxes = _boxes_python if nb.config.DISABLE_JIT else _boxes_vector
+_boxes = _boxes_python if numba.config.DISABLE_JIT else _boxes_vector
 
 
 @borrow

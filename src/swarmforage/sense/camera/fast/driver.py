@@ -20,12 +20,14 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from .blobs import view_blobs
 from .culling import GRID_MIN, candidates, grids_of, with_robots
 from .occlusion import RUN_I, visible_runs
-from .scalar import borrow, jit, nb
+from ....accel import jit_parallel
+from .scalar import borrow, jit
 from .segments import SEG_F, SEG_I, disk_segments, normals_of, robot_segments, rows_of
 from .segments import robot_normals as _robot_normals
 
@@ -163,10 +165,10 @@ def _observe_serial(poses, disks, collected, params, parts, angles, out):
     _chunk(0, 1, poses, disks, collected, params, parts, normals, rows, angles, grids, out)
 
 
-@nb.njit(cache=True, error_model="numpy", parallel=True)
+@jit_parallel
 def _observe_parallel(poses, disks, collected, params, parts, angles, out, chunks):
     grids, normals, rows = _prepare(poses, disks, params[0], parts)
-    for chunk in nb.prange(chunks):
+    for chunk in numba.prange(chunks):
         _chunk(chunk, chunks, poses, disks, collected, params, parts, normals, rows, angles,
                grids, out)
 

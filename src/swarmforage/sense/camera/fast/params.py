@@ -7,7 +7,7 @@ The scalars reach the kernels as a one-element numpy record array of ``PARAMS_DT
 ``prm.res``, ``prm.focal`` ... from its element. A NamedTuple of scalars would be the
 lighter form, but numba (0.60) cannot hand one to the body of a parallel loop (``prange``)
 when it sits inside a tuple argument or is a local variable ("scalar type ... given for
-non scalar argument", or an internal error), which is how the run kernel and the step
+non scalar argument", or an internal error), which is how the compiled loop and the step
 carry it; an array crosses every such boundary. No numba here: the records are built in
 Python once per camera and set of dimensions.
 """

@@ -10,15 +10,13 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
-from ....accel import load_numba
-
-nb = load_numba()
+from ....accel import jit
 
 INF = np.inf
 
-jit = nb.njit(cache=True, error_model="numpy", fastmath=False)
 #: The per-view functions only borrow arrays from their callers; they are compiled
 #: without numba's reference counting (``_nrt=False``). With it, numba increments and
 #: decrements every array argument and view and relies on a pruning pass to remove the
@@ -27,7 +25,7 @@ jit = nb.njit(cache=True, error_model="numpy", fastmath=False)
 #: ``_rectangle_search``, about a quarter of a view's cost. They must allocate nothing
 #: (numba refuses to compile an allocation without it, e.g. a slice copy between two
 #: rows of one array, which may overlap).
-borrow = nb.njit(cache=True, error_model="numpy", fastmath=False, _nrt=False)
+borrow = numba.njit(cache=True, error_model="numpy", fastmath=False, _nrt=False)
 
 
 @jit
