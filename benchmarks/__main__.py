@@ -132,7 +132,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3, help="timed runs per case (median)")
     args = ap.parse_args()
     env = environment()
-    print(f"swarmforage benchmarks at {env['git'] or '?'}: numba {'on' if env['numba'] else 'off'}"
+    print(f"swarmforage benchmarks at {env['git'] or '?'}: numba {env['numba']}"
           f", {env['cpus']} CPUs, load average {', '.join(f'{x:.2f}' for x in env['load_average'])}")
     todo = [c for c in cases(args.quick) if c.group in args.only]
     if "camera" in args.only:
