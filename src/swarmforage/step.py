@@ -252,8 +252,9 @@ class Stepper:
         slots = obs.blob_valid.shape[1:]
         cam = sense.camera_inputs(sim.camera, sim.scenario)
         prox = self.proximity
-        scratch = (np.empty((batch, robots, 2)), np.empty(world.collected_by.shape, np.int64),
-                   np.empty(world.collected_by.shape, np.bool_))
+        command = np.empty((batch, robots, 2))
+        newly = np.empty(world.collected_by.shape, np.int64)
+        collected = np.empty(world.collected_by.shape, np.bool_)
         state = np.ascontiguousarray(s.controller_state, dtype=np.int8)
         s.controller_state = state
         run = _pick_loop(batch, robots, type(ctl))
@@ -266,10 +267,9 @@ class Stepper:
             first = s.step
             noise = (np.stack([self.noise(step) for step in range(first + 1,
                                                                   first + chunk + 1)])
-                     if self.proximity.noisy else np.zeros((chunk, 0, 0, 0)))
+                     if prox.noisy else np.zeros((chunk, 0, 0, 0)))
             counts = np.empty((batch, chunk), sim.counts.dtype)
             record, times = record_block(sim.recorder, batch, first, chunk, slots)
-            command, newly, collected = scratch
             run(first, chunk, sim.dt, world, obs, readings.blob_floats, prox, noise, cam,
                 ctl.params(), ctl.memory, ctl.context.rng.keys, state, command, self.act_prm,
                 newly, collected, record, counts)
