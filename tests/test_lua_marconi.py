@@ -68,7 +68,8 @@ def observation(time: float, robots: list) -> Observation:
 
 def test_same_observation_same_wheels_in_every_deterministic_branch():
     context = ControllerContext(batch=1, robots=len(FORAGING_CASES) + 1, dt=0.05,
-                                rng=TrialRandom(np.array([7], dtype=np.uint64)))
+                                rng=TrialRandom(np.array([7], dtype=np.uint64)),
+                                no_detection=NONE)
     python = build_controller(ControllerSpec(), context)
     lua = build_controller(LUA, context)
     random_turns = epuck.wheel_speeds(np.full(3, epuck.MAX_LINEAR_SPEED),

@@ -18,7 +18,8 @@ NO = 0.05
 def controller(batch=1, robots=1, seeds=None, **options):
     cls = get_controller("marconi2019")
     seeds = np.arange(batch) if seeds is None else np.asarray(seeds)
-    ctx = ControllerContext(batch=batch, robots=robots, dt=0.05, rng=TrialRandom(seeds))
+    ctx = ControllerContext(batch=batch, robots=robots, dt=0.05, rng=TrialRandom(seeds),
+                           no_detection=NO)
     return cls(MarconiOptions(**options), ctx)
 
 

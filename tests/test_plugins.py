@@ -109,7 +109,7 @@ def test_the_scenario_folder_resolves_the_file_and_stems_do_not_collide(tmp_path
 def test_the_example_controller_steers_to_the_biggest_green_blob():
     cls = get_controller(f"{GREEDY}:Greedy")
     options = cls.Options()
-    controller = cls(options, ControllerContext(1, 2, 0.05, TrialRandom(np.array([1]))))
+    controller = cls(options, ControllerContext(1, 2, 0.05, TrialRandom(np.array([1])), 0.05))
     blobs = BlobObservation.empty(1, 2, 3)
     for field, value in (("valid", True), ("colour", COLOUR_GREEN)):
         getattr(blobs, field)[0, 0, :2] = value

@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import NamedTuple
 
-import numpy as np
 
 from swarmforage.accel import jit
 from swarmforage.controllers.compiled import CompiledController, uniform
@@ -76,4 +75,4 @@ class Homing(CompiledController):
 
     def make_params(self) -> HomingParams:
         o = self.options
-        return HomingParams(o.speed, o.gain, o.wander, self.context.proximity.no_detection)
+        return HomingParams(o.speed, o.gain, o.wander, self.context.no_detection)

@@ -113,7 +113,7 @@ class Simulation:
         context = ControllerContext(batch=batch, robots=n, dt=self.dt,
                                     rng=TrialRandom(self.seeds.astype(np.uint64)
                                                     ^ np.uint64(_CONTROLLER_STREAMS)),
-                                    camera=sc.camera, proximity=sc.proximity)
+                                    no_detection=sc.proximity.no_detection, camera=sc.camera)
         self.controller = (self._controller_factory(context) if self._controller_factory
                            else build_controller(sc.controller, context))
         self.counts = CountSeries(self.state.collected_count, self.state.disks_xy.shape[1])

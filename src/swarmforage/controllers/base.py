@@ -17,7 +17,6 @@ import numpy as np
 from .. import sense
 from ..sense.camera.spec import BlobObservation, CameraSpec
 from ..rng import TrialRandom
-from ..scenario import ProximitySpec
 
 
 @dataclass(frozen=True)
@@ -84,9 +83,9 @@ class ControllerContext:
     robots: int
     dt: float
     rng: TrialRandom
+    #: The proximity sensors' reading when they detect nothing [m] (``proximity.no_detection``).
+    no_detection: float
     camera: CameraSpec = CameraSpec()
-    #: The robots' proximity sensors (their no-detection reading, for controllers).
-    proximity: ProximitySpec = ProximitySpec()
 
 
 class Controller(ABC):

@@ -185,7 +185,7 @@ class Marconi2019(CompiledController):
             switch_time=o.switch_time, stop_threshold=o.stop_threshold,
             max_speed=o.max_speed,
             random_turn=(1.0 if o.random_turn == "paper" else 2.0) * _NO_BLOB_ALPHA,
-            no_detection=self.context.proximity.no_detection,
+            no_detection=self.context.no_detection,
             rebound_aggregating=o.aggregation_rebound == "paper",
             memory_this_step=o.epuck_memory == "paper", sample_period=o.sample_period,
             left_gets_plus=o.wheel_equations == "code", avoider=_AVOIDER_WEIGHTS,
