@@ -11,7 +11,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import NamedTuple
 
-
 from swarmforage.accel import jit
 from swarmforage.controllers.compiled import CompiledController, uniform
 from swarmforage.schema import option
