@@ -281,5 +281,8 @@ def test_docs_show_the_shipped_example_and_their_test_snippet_passes(monkeypatch
     blocks = re.findall(r"^```python\n(.*?)^```", doc, flags=re.S | re.M)
     assert blocks[0] == GREEDY.read_text()
     monkeypatch.chdir(GREEDY.parent)  # the snippet names greedy.py relative to here
-    exec(blocks[-1], {})
-    assert "## Compiled controllers\n\n(written with the compiled-controller protocol)\n" in doc
+    snippets = [block for block in blocks if "assert " in block]
+    assert len(snippets) == 2  # testing a vectorised and a compiled controller
+    for snippet in snippets:
+        exec(snippet, {})
+    assert "examples/controllers/homing.py" in doc

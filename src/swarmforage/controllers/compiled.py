@@ -133,9 +133,9 @@ def specialised(cls: type, kernels: Sequence[Any]) -> dict[str, Any]:
     themselves for the package's controllers; for others, copies of them whose cache
     index is their own (named after ``cls``'s module and name; see the module
     docstring). Made once per process."""
-    names = tuple(k.py_func.__name__ for k in kernels)
-    if cls.__module__.startswith("swarmforage."):
-        return dict(zip(names, kernels))
+    names = tuple(getattr(k, "py_func", k).__name__ for k in kernels)
+    if cls.__module__.startswith("swarmforage.") or numba.config.DISABLE_JIT:
+        return dict(zip(names, kernels))  # (plain functions: nothing is cached)
     key = (cls, names)
     if key not in _SPECIALISED:
         tag = re.sub(r"\W", "_", f"{cls.__module__}_{cls.__qualname__}")
