@@ -71,5 +71,8 @@ numba.config.CACHE_DIR = _cache_dir()
 #: The decorator of every compiled function: cached, numpy's error model (a division by
 #: zero gives inf or nan, as the equations' numpy forms did, instead of raising).
 jit = numba.njit(cache=True, error_model="numpy")
+#: The same, inlined into its callers by numba (no call: no reference counting of the
+#: arrays it is handed, which costs more than the work of a small stage function).
+jit_inline = numba.njit(cache=True, error_model="numpy", inline="always")
 #: The same, for the few kernels with a parallel loop (``numba.prange``).
 jit_parallel = numba.njit(cache=True, error_model="numpy", parallel=True)

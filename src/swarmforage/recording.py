@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from .accel import jit
+from .accel import jit_inline
 from .atomic import write_atomic
 from .errors import ConfigError
 from .scenario import MAX_TRIALS
@@ -220,7 +220,7 @@ class Recorder:
 
 # -- the record stage, compiled: the step writes the recorded trials' rows into blocks ------
 
-@jit
+@jit_inline
 def record_trial(b, step, record, world, obs, blob_floats, state):
     """Trial ``b``'s step into the record arrays if it is recorded: the state before the
     step, with the sensing and the decision made from it (see :func:`record_block`)."""

@@ -26,7 +26,7 @@ import numba
 import numpy as np
 
 from . import sense
-from .accel import jit, jit_parallel, parallel_enabled
+from .accel import jit, jit_inline, jit_parallel, parallel_enabled
 from .act import act_batch, act_params, act_trial
 from .controllers.compiled import CompiledController, decide, specialised
 from .recording import record_block, record_trial, recorded_frames
@@ -42,14 +42,14 @@ NOISE_FLOATS = 1 << 20
 
 # -- the compiled loop -------------------------------------------------------------------
 
-@jit
+@jit_inline
 def decide_trial(b, step, dt, ctl, obs, memory, keys, command, state):
     """Every robot of trial ``b`` decides on the observation (``controllers.compiled``)."""
     for i in range(command.shape[1]):
         state[b, i] = decide(ctl, obs, b, i, step, step * dt, memory, keys[b], command)
 
 
-@jit
+@jit_inline
 def conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm, newly,
                    record, counts):
     """The rest of trial ``b``'s step once every robot has decided: record, act (motors,

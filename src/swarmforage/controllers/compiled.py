@@ -52,16 +52,19 @@ def decide(params, obs, b, i, step, time, memory, key, command):
     return _DECIDE[type(params)](params, obs, b, i, step, time, memory, key, command)
 
 
-@overload(decide, jit_options={"error_model": "numpy"})  # compiled into its caller
+@overload(decide, inline="always", jit_options={"error_model": "numpy"})
 def _decide_for(params, obs, b, i, step, time, memory, key, command):
+    """The controller's decide, inlined into the step's loop: no call per robot, so no
+    reference counting of the observation's arrays per robot."""
     cls = getattr(params, "instance_class", None) if isinstance(params, types.BaseNamedTuple) \
         else None
     impl = _DECIDE.get(cls)
     if impl is None:
         return None
+    inner = numba.njit(inline="always", error_model="numpy")(getattr(impl, "py_func", impl))
 
     def call(params, obs, b, i, step, time, memory, key, command):
-        return impl(params, obs, b, i, step, time, memory, key, command)
+        return inner(params, obs, b, i, step, time, memory, key, command)
     return call
 
 

@@ -39,7 +39,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .. import epuck
-from ..accel import jit
+from ..accel import jit, jit_inline
 from ..portable_math import atan
 from ..sense.camera.spec import COLOUR_GREEN
 from ..schema import option
@@ -102,19 +102,21 @@ class MarconiParams(NamedTuple):
     follower: np.ndarray    # ... and after the switch (lines 132-136: the negated ones)
 
 
-@jit
-def _biggest(obs, b, i, epucks):
+@jit_inline
+def _biggest(valid, size, x, y, orientation, colour, b, i, epucks):
     """The first largest blob of robot (b, i) of the kind asked (appendix ``bigBlob``,
-    lines 45-53): e-puck blobs (orientation != 0, line 105) or green ones: (found, x, y)."""
+    lines 45-53): e-puck blobs (orientation != 0, line 105) or green ones: (found, x, y).
+    Takes the observation's arrays, not the record: an array taken out of a record in a
+    loop costs numba a reference count each time."""
     best, best_size, found = 0, -np.inf, False
-    for k in range(obs.blob_valid.shape[2]):
-        ok = obs.blob_valid[b, i, k] and (obs.blob_orientation[b, i, k] != 0 if epucks
-                                          else obs.blob_colour[b, i, k] == COLOUR_GREEN)
+    for k in range(valid.shape[2]):
+        ok = valid[b, i, k] and (orientation[b, i, k] != 0 if epucks
+                                 else colour[b, i, k] == COLOUR_GREEN)
         if ok:
             found = True
-            if obs.blob_size[b, i, k] > best_size:
-                best, best_size = k, obs.blob_size[b, i, k]
-    return found, obs.blob_x[b, i, best], obs.blob_y[b, i, best]
+            if size[b, i, k] > best_size:
+                best, best_size = k, size[b, i, k]
+    return found, x[b, i, best], y[b, i, best]
 
 
 @jit
@@ -124,25 +126,28 @@ def decide(p, obs, b, i, step, time, memory, key, command):
     ``memory[b, i, 0]`` is the appendix's ``flagEPuck`` (1 once an e-puck was seen)."""
     foraging = time <= p.switch_time  # Behaviour state (lines 127-129)
     weights = p.avoider if foraging else p.follower
+    prox, valid, size = obs.proximity, obs.blob_valid, obs.blob_size
+    xs, ys, orient, colour = obs.blob_x, obs.blob_y, obs.blob_orientation, obs.blob_colour
     num, den, obstacle = 0.0, 0.0, False
     for s in range(_N_REBOUND):
-        d = obs.proximity[b, i, s]
+        d = prox[b, i, s]
         num = d * weights[s] if s == 0 else num + d * weights[s]
         den = d if s == 0 else den + d
         obstacle = obstacle or d != p.no_detection  # lines 190-194
     alpha_r = num / den
     front = False
     for s in range(1, 5):  # lines 175, 184
-        front = front or obs.proximity[b, i, s] < p.stop_threshold
+        front = front or prox[b, i, s] < p.stop_threshold
     vx = 0.0 if front else p.max_speed
     random_alpha = p.random_turn * choice3(key, _W_STREAM, step, i)
-    seen, ex, ey = _biggest(obs, b, i, True)
+    seen, ex, ey = _biggest(valid, size, xs, ys, orient, colour, b, i, True)
     if seen:
         memory[b, i, 0] = 1.0  # flagEPuck is set during foraging too (line 109)
     if foraging:
         if front and alpha_r == 0:  # symmetric obstacle ahead: alpha_R = pi * w (line 178)
             alpha_r = np.pi * choice3(key, _FRONT_STREAM, step, i)
-        green, gx, gy = _biggest(obs, b, i, False)
+        green, gx, gy = _biggest(valid, size, xs, ys, orient, colour, b, i,
+                                 False)
         if obstacle:
             state, alpha = REBOUND, alpha_r
         elif green:

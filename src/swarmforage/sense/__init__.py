@@ -26,7 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..accel import jit, threads
+from ..accel import jit_inline, threads
 from . import proximity
 from .camera.fast import driver as camera_driver
 from .camera.spec import BlobObservation, CameraScene
@@ -89,14 +89,14 @@ def allocate(batch: int, robots: int, sensors: int, slots: int, wheels: np.ndarr
     return Readings(obs, floats)
 
 
-@jit
+@jit_inline
 def collected_of(b, collected_by, collected):
     """Trial ``b``'s disks collected so far (they show red to the camera)."""
     for d in range(collected_by.shape[1]):
         collected[b, d] = collected_by[b, d] >= 0
 
 
-@jit
+@jit_inline
 def sense_trial(b, world, obs, blob_floats, prox, noise, cam, collected, near, bufs, rows,
                 grids, steady):
     """Trial ``b``'s proximity readings and camera blobs into ``obs``; returns the camera's
