@@ -40,18 +40,18 @@ class HomingParams(NamedTuple):
 @jit
 def decide(p, obs, b, i, step, time, memory, key, command):
     """Robot ``i`` of trial ``b``: its wheel commands into ``command[b, i]``; its state."""
+    prox, valid, colour, size = obs.proximity, obs.blob_valid, obs.blob_colour, obs.blob_size
     # an obstacle on the left (sensors 1-3) or the right (4-6): turn away from it
-    left = min(obs.proximity[b, i, 0], obs.proximity[b, i, 1], obs.proximity[b, i, 2])
-    right = min(obs.proximity[b, i, 3], obs.proximity[b, i, 4], obs.proximity[b, i, 5])
+    left = min(prox[b, i, 0], prox[b, i, 1], prox[b, i, 2])
+    right = min(prox[b, i, 3], prox[b, i, 4], prox[b, i, 5])
     if min(left, right) < p.no_detection:
         turn = p.speed if left < right else -p.speed
         command[b, i, 0], command[b, i, 1] = turn, -turn
         return AVOIDING
     best, best_size = -1, 0.0
-    for k in range(obs.blob_valid.shape[2]):
-        if (obs.blob_valid[b, i, k] and obs.blob_colour[b, i, k] == GREEN
-                and obs.blob_size[b, i, k] > best_size):
-            best, best_size = k, obs.blob_size[b, i, k]
+    for k in range(valid.shape[2]):  # the fields taken out of obs once, before the loop
+        if valid[b, i, k] and colour[b, i, k] == GREEN and size[b, i, k] > best_size:
+            best, best_size = k, size[b, i, k]
     if best >= 0:  # image x grows to the right: a blob right of centre turns right
         offset = obs.blob_x[b, i, best] - 0.5
         command[b, i, 0] = min(p.speed + p.gain * offset, 6.24)
