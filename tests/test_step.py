@@ -170,3 +170,23 @@ def test_kernel_cache_is_keyed_by_every_kernel_source(tmp_path):
     import numba
     package = Path(step.__file__).parent
     assert numba.config.CACHE_DIR.endswith(kernel_sources_digest(package))
+
+
+def test_reset_gives_the_first_observation_and_a_seed_makes_the_trials():
+    """``reset(seed=int)`` derives the batch's seeds as a study does (the same int, the
+    same trials); ``reset(seed=[...])`` takes them; either returns t = 0's observation."""
+    scenario = load_scenario("paper-5robots")
+    sim = Simulation(scenario, 1, [1, 2])
+    first = sim.reset(seed=7)
+    assert sim.time == 0.0 and first.step == 0 and first.proximity.shape == (2, 5, 8)
+    seeds = sim.seeds.copy()
+    for _ in range(5):
+        sim.step()
+    again = sim.reset(seed=7)
+    assert np.array_equal(sim.seeds, seeds) and not np.array_equal(seeds, [1, 2])
+    assert np.array_equal(again.proximity, first.proximity) and sim.time == 0.0
+    sim.reset(seed=[1, 2])
+    assert sim.seeds.tolist() == [1, 2]
+    a = Simulation(scenario, 1, seeds).run(3.0)
+    sim.reset(seed=7)
+    assert same_results(a, sim.run(3.0)) == []
