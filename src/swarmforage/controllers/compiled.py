@@ -82,10 +82,11 @@ class CompiledController(Controller):
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
         if "Params" in cls.__dict__ or "decide" in cls.__dict__:
-            if not (isinstance(cls.__dict__.get("Params"), type)
-                    and issubclass(cls.Params, tuple) and hasattr(cls.Params, "_fields")):
+            params = getattr(cls, "Params", None)
+            if not (isinstance(params, type) and issubclass(params, tuple)
+                    and hasattr(params, "_fields")):
                 raise TypeError(f"{cls.__name__}.Params must be a typing.NamedTuple class")
-            _DECIDE[cls.Params] = cls.decide
+            _DECIDE[params] = cls.decide  # the step dispatches on it: one class each
 
     def __init__(self, options: Any, context: ControllerContext) -> None:
         super().__init__(options, context)
