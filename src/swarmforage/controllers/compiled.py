@@ -82,11 +82,12 @@ class CompiledController(Controller):
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
         if "Params" in cls.__dict__ or "decide" in cls.__dict__:
-            params = getattr(cls, "Params", None)
+            params = cls.__dict__.get("Params")
             if not (isinstance(params, type) and issubclass(params, tuple)
-                    and hasattr(params, "_fields")):
-                raise TypeError(f"{cls.__name__}.Params must be a typing.NamedTuple class")
-            _DECIDE[params] = cls.decide  # the step dispatches on it: one class each
+                    and hasattr(params, "_fields")):  # the step dispatches on its type
+                raise TypeError(f"{cls.__name__} defines Params or decide: it needs both, "
+                                "Params its own typing.NamedTuple class")
+            _DECIDE[params] = cls.decide
 
     def __init__(self, options: Any, context: ControllerContext) -> None:
         super().__init__(options, context)
