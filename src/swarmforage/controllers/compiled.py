@@ -52,10 +52,12 @@ def decide(params, obs, b, i, step, time, memory, key, command):
     return _DECIDE[type(params)](params, obs, b, i, step, time, memory, key, command)
 
 
-@overload(decide, inline="always", jit_options={"error_model": "numpy"})
+@overload(decide, jit_options={"error_model": "numpy"})
 def _decide_for(params, obs, b, i, step, time, memory, key, command):
-    """The controller's decide, inlined into the step's loop: no call per robot, so no
-    reference counting of the observation's arrays per robot."""
+    """The controller's decide, inlined into one call per robot (its own helper calls
+    would each count references to the observation's arrays). The call itself is not
+    inlined into the step's loops: numba's inliner breaks its SSA form inside a parallel
+    loop (``NumbaIRAssumptionWarning``)."""
     cls = getattr(params, "instance_class", None) if isinstance(params, types.BaseNamedTuple) \
         else None
     impl = _DECIDE.get(cls)
