@@ -202,7 +202,8 @@ def test_an_installed_package_entry_point_is_found_and_listed(tmp_path, monkeypa
     assert get_controller("greedy").__module__ == "greedypkg.greedy"
     listed = invoke("controllers")
     assert listed.exit_code == 0
-    assert "greedy (from the package greedypkg: greedypkg.greedy:Greedy)" in listed.output
+    assert ("greedy [vectorised] (from the package greedypkg: greedypkg.greedy:Greedy)"
+            in listed.output)
     (tmp_path / "mine.toml").write_text(SCENARIO.format(name="greedy"))
     out = tmp_path / "out"
     assert invoke("run", tmp_path / "mine.toml", "--out", out, "--no-figures").exit_code == 0

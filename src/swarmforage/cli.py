@@ -412,11 +412,13 @@ def controllers(name: str | None) -> None:
     """The built-in controllers and those installed packages provide (or controller NAME,
     which may also be FILE.py:Class or package.module:Class): help text and options.
 
-    Options go in a scenario's [controller.options] table. Your own controller:
-    docs/controllers.md.
+    Options go in a scenario's [controller.options] table. [compiled] controllers run
+    inside the many-steps kernel; [vectorised] ones (numpy, Lua) step from Python. Your
+    own controller: docs/controllers.md.
     """
     from .controllers import controller_names, get_controller, installed, plugins
     from .schema import describe
+    from .step import compiled_controller
     packaged = plugins.entry_points()
     for n in [name] if name else [*controller_names(), *installed()]:
         cls = get_controller(n)
@@ -424,7 +426,8 @@ def controllers(name: str | None) -> None:
         found = packaged.get(n) if n in installed() else None
         where = "" if found is None else (
             f" (from the package {getattr(found.dist, 'name', '?')}: {found.value})")
-        click.echo(click.style(n, bold=True) + where + f": {doc}\n")
+        kind = " [compiled]" if compiled_controller(cls) else " [vectorised]"
+        click.echo(click.style(n, bold=True) + kind + where + f": {doc}\n")
         _print_keys(describe(cls.Options), prefix="controller.options.")
         click.echo()
 
