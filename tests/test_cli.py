@@ -128,7 +128,7 @@ trials = 2
 
 CASES = {
     "unknown key": ("side = 2.0", "side = 2.0\nsidee = 1.0", "arena.sidee",
-                    "side, wall_thickness"),
+                    "shape, side, size"),
     "wrong type": ("dt = 0.05", 'dt = "fast"', "physics.dt", "0.0 < value"),
     "out of range": ("side = 2.0", "side = -1.0", "arena.side", "0.2 < value"),
     "robots overlap": ("[0.3, 0.0, 90.0]", "[0.05, 0.0, 90.0]", "robots.rounds[0][1]",

@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from . import epuck
+from .arena import ArenaSpec, Colour, ObstacleSpec, RegionSpec
 from .act.contacts import rigid_contacts_class
 from .sense.camera.spec import CameraSpec
 from .errors import ConfigError, read_user_text
@@ -39,54 +40,80 @@ MAX_TRIAL_STEPS = 10 ** 8
 _CHECK_CONTROLLER: ContextVar[bool] = ContextVar("check_controller", default=True)
 
 
-@dataclass(frozen=True)
-class ArenaSpec:
-    """A square floor enclosed by walls, centred at the origin."""
-
-    side: float = option(2.95, low=0.2, high=1000.0, low_open=True, unit="m",
-                         help="side of the free floor inside the walls",
-                         source="scene: 3 m wall centre lines, 0.05 m thick walls")
-    wall_thickness: float = option(0.05, low=0.0, high=1.0, unit="m",
-                                   help="wall thickness (drawing only)", source="scene")
-
-    @property
-    def half(self) -> float:
-        return self.side / 2.0
+ITEM_MODES = ("touch", "carry")
+LAYOUTS = ("fixed", "round", "trial")
 
 
 @dataclass(frozen=True)
-class DisksSpec:
-    """The resources on the floor: an explicit list of centres, or a seeded random layout."""
+class ItemGroupSpec:
+    """One group of items on the floor: its colour, count, layout and what a robot does
+    with them (``mode``). The paper's disks are one group: green, touched, never back."""
 
+    name: str = option("disks", help="name of the group in results and metrics")
     positions: tuple[tuple[float, float], ...] | None = option(
-        None, unit="m", help="disk centres [[x, y], ...]; omit for a random layout",
+        None, unit="m", help="item centres [[x, y], ...]; omit for a random layout",
         source="scene: the 40 decoded disk centres")
     count: int | None = option(None, low=0, high=MAX_ITEMS,
-                               help="number of disks of a random layout (default 40)",
+                               help="number of items of a random layout (default 40)",
                                source="assignment: 40")
-    seed: int = option(0, low=0, help="seed of the random layout (same in every trial)")
-    radius: float = option(0.05, low=0.0, low_open=True, high=1.0, unit="m",
-                           help="disk radius", source="scene: 0.10 m diameter")
-    collect_radius: float = option(0.05, low=0.0, low_open=True, high=1.0, unit="m",
-                                   help="a disk is collected when a robot centre comes this "
-                                        "close to its centre", source="assignment: 5 cm")
-    height: float = option(0.002, low=0.0, high=0.02, unit="m",
-                           help="height of the flat disk above the floor", source="scene")
+    seed: int = option(0, low=0, help="seed of a 'fixed' random layout")
+    layout: str = option("fixed", choices=LAYOUTS,
+                         help="fixed: listed positions, or one draw from `seed` for every "
+                              "trial; round: one draw per round; trial: one draw per "
+                              "trial, from the trial's seed")
+    mode: str = option("touch", choices=ITEM_MODES,
+                       help="touch: collected when a robot centre comes within "
+                            "collect_radius, it then shows collected_colour where it lies; "
+                            "carry: picked up on contact, carried, delivered when carried "
+                            "into a nest (regions with nest = true)",
+                       source="touch: the scene's disk scripts")
+    colour: Colour = option((0.0, 1.0, 0.0), unit="rgb 0..1", help="colour on the floor",
+                            source="scene: pure green")
+    collected_colour: Colour = option((1.0, 0.0, 0.0), unit="rgb 0..1",
+                                      help="touch: colour once collected",
+                                      source="scene: the disk scripts turn it pure red")
+    respawn_delay: float | None = option(
+        None, low=0.0, high=1e7, unit="s",
+        help="after being collected (touch) or delivered (carry), the item reappears this "
+             "long after at a random free position, as new; omit: never")
 
     def check(self, key: str) -> None:
         if self.positions is not None and len(self.positions) > MAX_ITEMS:
-            raise ConfigError(f"{key}.positions", f"lists {len(self.positions)} disks",
-                              allowed=f"at most {MAX_ITEMS} (as disks.count)")
+            raise ConfigError(f"{key}.positions", f"lists {len(self.positions)} items",
+                              allowed=f"at most {MAX_ITEMS} (as count)")
         if self.positions is not None and self.count not in (None, len(self.positions)):
             raise ConfigError(f"{key}.count", f"is {self.count} but {len(self.positions)} "
                               "positions are given", allowed="omit count, or match positions")
+        if self.positions is not None and self.layout != "fixed":
+            raise ConfigError(f"{key}.layout", f"is {self.layout!r} but positions are "
+                              "listed", allowed="fixed with positions, or omit positions")
+        for name in ("colour", "collected_colour"):
+            for c in getattr(self, name):
+                if not 0.0 <= c <= 1.0:
+                    raise ConfigError(f"{key}.{name}", "has a channel outside [0, 1]",
+                                      allowed="[r, g, b] with each channel in 0..1")
 
     @property
     def n(self) -> int:
-        """Number of disks."""
+        """Number of items."""
         if self.positions is not None:
             return len(self.positions)
         return 40 if self.count is None else self.count
+
+
+@dataclass(frozen=True)
+class DisksSpec(ItemGroupSpec):
+    """The items' shape (every group's) and, when ``items`` lists no groups, the one group
+    of the paper's disks."""
+
+    radius: float = option(0.05, low=0.0, low_open=True, high=1.0, unit="m",
+                           help="item (disk) radius", source="scene: 0.10 m diameter")
+    collect_radius: float = option(0.05, low=0.0, low_open=True, high=1.0, unit="m",
+                                   help="an item is collected (touch) or picked up (carry) "
+                                        "when a robot centre comes this close to its centre",
+                                   source="assignment: 5 cm")
+    height: float = option(0.002, low=0.0, high=0.02, unit="m",
+                           help="height of the flat disk above the floor", source="scene")
 
 
 @dataclass(frozen=True)
@@ -103,6 +130,14 @@ class RobotsSpec:
     seed: int = option(0, low=0, help="seed of the random layout")
     radius: float = option(epuck.BODY_RADIUS, low=0.0, low_open=True, high=1.0, unit="m",
                            help="body radius", source="scene: about 7.4 cm across")
+    layout: str = option("round", choices=LAYOUTS,
+                         help="of a random layout: fixed (one draw for every round), round "
+                              "(one draw per round, from `seed`) or trial (one draw per "
+                              "trial, from the trial's seed); listed rounds are 'round'")
+    start_region: str | None = option(None, help="name of a region (regions) every robot "
+                                      "of a random layout starts inside; omit: anywhere free")
+    capacity: int = option(1, low=1, high=1000,
+                           help="items of 'carry' groups a robot carries at once")
 
     def check(self, key: str) -> None:
         if self.rounds is None:
@@ -110,6 +145,9 @@ class RobotsSpec:
         if not self.rounds:
             raise ConfigError(f"{key}.rounds", "needs at least one round")
         for r, poses in enumerate(self.rounds):
+            if self.layout != "round":
+                raise ConfigError(f"{key}.layout", f"is {self.layout!r} but rounds are "
+                                  "listed", allowed="round with rounds, or omit rounds")
             if len(poses) != self.count:
                 raise ConfigError(f"{key}.rounds[{r}]", f"has {len(poses)} poses but "
                                   f"robots.count is {self.count}", allowed=f"{self.count} poses")
@@ -227,6 +265,12 @@ class MetricsSpec:
     min_group: int = option(2, low=2, high=1_000_000,
                             help="smallest group that counts as aggregated",
                             source="author's analysis script")
+    report: tuple[str, ...] | None = option(
+        None, help="metrics to report, each a registered metric (swarmforage metrics) or "
+                   "your own: FILE.py:Class or package.module:Class; omit: the defaults "
+                   "of the scenario's task (docs/worlds.md)")
+    options: dict = option({}, help="options of the reported metrics, a table per metric "
+                                    "name")
 
 
 @dataclass(frozen=True)
@@ -236,7 +280,12 @@ class Scenario:
     name: str = option("custom", help="short name of the scenario")
     description: str = option("", help="what the scenario is for")
     arena: ArenaSpec = option(ArenaSpec(), help="the arena")
-    disks: DisksSpec = option(DisksSpec(), help="the disks")
+    obstacles: tuple[ObstacleSpec, ...] = option((), help="static obstacles [[obstacles]]")
+    regions: tuple[RegionSpec, ...] = option((), help="floor regions: nests, start areas "
+                                             "[[regions]]")
+    disks: DisksSpec = option(DisksSpec(), help="the items' size, and the paper's disks")
+    items: tuple[ItemGroupSpec, ...] = option((), help="item groups [[items]]; omit for the "
+                                              "one group of [disks]")
     robots: RobotsSpec = option(RobotsSpec(), help="the robots")
     proximity: ProximitySpec = option(ProximitySpec(), help="proximity sensors")
     camera: CameraSpec = option(CameraSpec(), help="camera")
@@ -259,6 +308,11 @@ class Scenario:
                 if r > self.robots.n_rounds:
                     raise ConfigError("run.rounds", f"round {r} does not exist",
                                       allowed=f"1..{self.robots.n_rounds}")
+        if self.items and (self.disks.positions is not None or self.disks.count is not None):
+            raise ConfigError("disks.count" if self.disks.positions is None
+                              else "disks.positions", "is given beside [[items]] groups",
+                              allowed="items in [[items]] groups only; [disks] keeps "
+                                      "their radius, collect_radius and height")
         half = self.arena.half
         if self.disks.positions is None:
             self._check_room("disks.count", self.disks.n,
@@ -293,6 +347,11 @@ class Scenario:
                               "floor")
 
     # -- derived data -------------------------------------------------------------------
+    @property
+    def item_groups(self) -> tuple[ItemGroupSpec, ...]:
+        """The item groups: ``items``, or the one group ``disks`` describes."""
+        return self.items or (self.disks,)
+
     def disk_positions(self) -> np.ndarray:
         """``(D, 2)`` disk centres [m]; a random layout is drawn from ``disks.seed``."""
         if self.disks.positions is not None:

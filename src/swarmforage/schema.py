@@ -160,6 +160,15 @@ def to_mapping(obj: Any) -> Any:
     return obj
 
 
+def _listed_table(tp: Any) -> type | None:
+    """The dataclass ``X`` of a ``tuple[X, ...]`` field (a TOML array of tables), else None."""
+    args = typing.get_args(tp)
+    if (typing.get_origin(tp) is tuple and len(args) == 2 and args[1] is Ellipsis
+            and dataclasses.is_dataclass(args[0])):
+        return args[0]
+    return None
+
+
 def describe(cls: type, prefix: str = "") -> list[tuple[str, str, str, str, str]]:
     """Rows (key, default, unit/allowed, help, source) documenting every field of ``cls``."""
     rows = []
@@ -169,6 +178,11 @@ def describe(cls: type, prefix: str = "") -> list[tuple[str, str, str, str, str]
         tp = hints[f.name]
         if dataclasses.is_dataclass(tp):
             rows.extend(describe(tp, key))
+            continue
+        element = _listed_table(tp)
+        if element is not None:  # [[key]] tables: one row for the list, then its keys
+            rows.append((key, "[]", "list of tables", f.metadata.get("help", ""), ""))
+            rows.extend(describe(element, f"{key}[]"))
             continue
         default = f.default if f.default is not dataclasses.MISSING else (
             f.default_factory() if f.default_factory is not dataclasses.MISSING else "required")
