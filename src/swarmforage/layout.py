@@ -79,3 +79,67 @@ def random_poses(count: int, radius: float, half: float, seed: int, round_index:
     xy = _scatter(count, radius + gap, 2 * radius + gap, half, rng, "robots.count")
     heading = rng.uniform(-np.pi, np.pi, size=count)
     return np.column_stack([xy, heading])
+
+
+class Floor:
+    """Where random layouts may put things: the free floor of ``arena``, away from
+    ``obstacles``, optionally inside one region or outside some (``geometry.is_free`` and
+    ``RegionSpec.contains`` decide; uniform rejection sampling in the floor's bounds)."""
+
+    def __init__(self, arena, obstacles=(), regions=()) -> None:
+        from .geometry import static_scene
+        self.arena, self.regions = arena, tuple(regions)
+        self.static = static_scene(arena, tuple(obstacles))
+
+    def region(self, name: str):
+        """The region called ``name`` (a ConfigError naming the regions if none is)."""
+        for r in self.regions:
+            if r.name == name:
+                return r
+        raise ConfigError("robots.start_region", f"names no region: {name!r}",
+                          allowed=", ".join(r.name for r in self.regions) or "no regions "
+                          "defined ([[regions]])")
+
+    def sample(self, count: int, clearance: float, spacing: float, rng: np.random.Generator,
+               what: str, inside=None, avoid=()) -> np.ndarray:
+        """``(count, 2)`` points at least ``spacing`` apart, each a disc of ``clearance``
+        on the free floor; inside region ``inside`` (a ``RegionSpec``) if given, outside
+        every region of ``avoid`` (by ``clearance``)."""
+        from .geometry import is_free
+        xmin, xmax, ymin, ymax = inside.bounds if inside is not None else self.arena.bounds
+
+        def ok(p):
+            x, y = float(p[0]), float(p[1])
+            if not is_free(self.static, x, y, clearance):
+                return False
+            if inside is not None and not inside.contains(x, y, clearance):
+                return False
+            return not any(r.contains(x, y, -clearance) for r in avoid)
+        return _rejection(count, spacing, (xmin, xmax, ymin, ymax), ok, rng, what)
+
+
+def _rejection(count, spacing, bounds, ok, rng, what) -> np.ndarray:
+    """``count`` points uniform in ``bounds`` where ``ok``, at least ``spacing`` apart (a
+    grid of cells ``spacing`` wide finds the near ones), in at most
+    ``TRIES * count + 1000`` draws."""
+    xmin, xmax, ymin, ymax = bounds
+    cell = max(spacing, 1e-9)
+    grid: dict[tuple[int, int], list[int]] = {}
+    points = np.empty((count, 2))
+    placed, attempts = 0, 0
+    while placed < count:
+        attempts += 1
+        if attempts > TRIES * count + 1000:
+            raise ConfigError(what, f"could not place {count} without overlap",
+                              allowed="fewer items, a larger arena or fewer obstacles")
+        p = np.array([rng.uniform(xmin, xmax), rng.uniform(ymin, ymax)])
+        if not ok(p):
+            continue
+        gx, gy = int(np.floor(p[0] / cell)), int(np.floor(p[1] / cell))
+        near = [k for dx in (-1, 0, 1) for dy in (-1, 0, 1) for k in grid.get((gx + dx, gy + dy), ())]
+        if near and np.min(np.hypot(*(points[near] - p).T)) < spacing:
+            continue
+        points[placed] = p
+        grid.setdefault((gx, gy), []).append(placed)
+        placed += 1
+    return points

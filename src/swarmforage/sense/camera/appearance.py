@@ -144,3 +144,37 @@ def saturated_parts(appearance: str) -> PartSet:
 #: Azimuths [rad] of the two wheel faces (left, right), for drawing their non-saturated
 #: tyre and disc in the reference camera's raw image.
 WHEEL_AZIMUTHS = (np.pi / 2, -np.pi / 2)
+
+
+#: Height [m] of the flat floor regions' surface (our choice: above the floor, below the
+#: disks at 2 mm, so a disk lying on a region hides it).
+REGION_HEIGHT = 0.0005
+#: A carried item as the camera sees it (our reconstruction; a real e-puck would carry an
+#: item in a gripper or on its top, which its neighbours' cameras at 2.8 cm could not see
+#: above a 5 cm body): :data:`CARGO_FACETS` flat rectangles on the body's tangent planes,
+#: at azimuths ``22.5 + k * 45 deg`` (between the ring LEDs), centred
+#: :data:`CARGO_HEIGHT` above the floor, :data:`CARGO_WIDTH` x :data:`CARGO_TALL` each, in
+#: the carried item's colour.
+CARGO_FACETS = 8
+CARGO_HEIGHT = 0.033
+CARGO_WIDTH = 0.02
+CARGO_TALL = 0.01
+
+
+def cargo_parts(rgb: tuple[float, float, float]) -> PartSet:
+    """The parts a robot carrying an item of colour ``rgb`` shows (see :data:`CARGO_FACETS`)."""
+    return _parts([(np.radians(22.5 + 45.0 * k), 0.0, CARGO_HEIGHT, 0.0, CARGO_WIDTH / 2,
+                    CARGO_TALL / 2, tuple(rgb)) for k in range(CARGO_FACETS)])
+
+
+def item_palette(groups) -> np.ndarray:
+    """``(1 + 2 G, 3)`` the colours items can show: row 0 unused (not drawn), then per group
+    ``g`` its colour (row ``1 + 2 g``) and its collected colour (row ``2 + 2 g``)."""
+    rows = [(0.0, 0.0, 0.0)]
+    for group in groups:
+        rows += [tuple(group.colour), tuple(group.collected_colour)]
+    return np.asarray(rows, dtype=np.float64)
+
+
+#: The paper's disks: green on the floor, red once collected.
+PAPER_PALETTE = np.array([(0.0, 0.0, 0.0), GREEN_RGB, RED_RGB])

@@ -103,9 +103,19 @@ class CameraScene:
     """Everything a camera needs to know about the world at one step.
 
     - ``poses``: ``(B, N, 3)`` x [m], y [m], heading [rad] (0 = +x, counter-clockwise)
-    - ``disks_xy``: ``(B, D, 2)`` disk centres [m]; ``collected``: ``(B, D)`` bool (red if true)
+    - ``disks_xy``: ``(B, D, 2)`` item (disk) centres [m]
+    - ``collected``: ``(B, D)`` bool, the paper's disks: red if true, else green; used
+      when ``item_colour`` is None
+    - ``item_colour``: ``(B, D)`` int8, each item's row of ``palette`` (0: not drawn, e.g.
+      carried or waiting to respawn); ``palette``: ``(K, 3)`` RGB in [0, 1]
+      (``appearance.item_palette``)
+    - ``carried``: ``(B, N)`` int8, the ``palette`` row of the item each robot carries (0:
+      none), drawn as the robot's cargo parts (``appearance.cargo_parts``)
     - ``disk_radius``, ``disk_height`` [m]: flat disks of that radius lying that high
     - ``robot_radius`` [m]: e-puck body radius (bodies occlude what is behind them)
+    - ``obstacles``, ``regions``: the scenario's static obstacles (opaque vertical prisms
+      of their colour) and floor regions (flat, :data:`appearance.REGION_HEIGHT` above the
+      floor, of their colour); ``arena``: the arena (its walls)
     """
 
     poses: np.ndarray
@@ -114,6 +124,20 @@ class CameraScene:
     disk_radius: float
     disk_height: float
     robot_radius: float
+    item_colour: np.ndarray | None = None
+    palette: np.ndarray | None = None
+    carried: np.ndarray | None = None
+    obstacles: tuple = ()
+    regions: tuple = ()
+    arena: object | None = None
+
+    def item_colours(self) -> tuple[np.ndarray, np.ndarray]:
+        """``item_colour`` and ``palette``, the paper's green/red from ``collected`` when
+        ``item_colour`` is not given."""
+        if self.item_colour is not None:
+            return self.item_colour, self.palette
+        from .appearance import PAPER_PALETTE
+        return np.where(self.collected, 2, 1).astype(np.int8), PAPER_PALETTE
 
 
 class Camera(Protocol):
