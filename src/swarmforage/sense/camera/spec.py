@@ -12,6 +12,12 @@ from ...schema import option
 #: Colour codes of a blob, as the appendix's ``colorDetect`` (lines 36-42) reads the pixel at
 #: the blob's centroid: the largest of R, G, B. NONE: no channel is strictly largest (black).
 COLOUR_NONE, COLOUR_RED, COLOUR_GREEN, COLOUR_BLUE = 0, 1, 2, 3
+#: A blob's ``source``: item (disk) ``d >= 0``, robot ``-(j + 1)``, obstacle ``o`` as
+#: ``OBSTACLE_SOURCE - o``, floor region ``r`` as ``REGION_SOURCE - r``, an arena wall as
+#: ``WALL_SOURCE`` (robots number at most a million, so the ranges never meet).
+OBSTACLE_SOURCE = -(1 << 28)
+REGION_SOURCE = -(1 << 29)
+WALL_SOURCE = -(1 << 30)
 
 
 @dataclass(frozen=True)
