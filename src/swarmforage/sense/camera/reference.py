@@ -5,31 +5,44 @@ Slow and exact, it is the oracle the fast camera is tested against. For every vi
 1. casts one ray through every pixel centre (OpenGL's coverage rule: a pixel shows the
    nearest surface whose projection contains the pixel's centre; depth along the optical
    axis, clipped to ``[near, far]``, is the z-buffer);
-2. intersects the floor, the flat disks (circles at ``disk_height``), every other robot's
-   body (opaque cylinder, side and top; a body nearer than the near plane is treated as
-   solid and blocks the ray there, where OpenGL would show the clipped shell's inside), its
-   wheel faces (mint tyre annulus, white disc) and its saturated parts (``appearance``;
-   both drawn as decals inside the body's outline), nearest wins;
+2. intersects the floor, the floor regions (flat, at ``appearance.REGION_HEIGHT``, in
+   their colour; where regions overlap the one listed first shows), the flat disks
+   (circles at ``disk_height`` in their palette colour, ``scene.item_colours()``; row 0 is
+   not drawn), the obstacles (opaque vertical prisms: boxes and walls over their
+   ``corners()``, cylinders; side faces and top), the arena's walls (vertical faces of
+   ``wall_height`` on the free floor's boundary, and their top of ``wall_thickness``;
+   ``reference_world``), every other robot's body (opaque cylinder, side and top; a body,
+   obstacle or wall nearer than the near plane is treated as solid and blocks the ray
+   there, where OpenGL would show the clipped shell's inside), its wheel faces (mint tyre
+   annulus, white disc), its saturated parts and the cargo it carries
+   (``appearance.saturated_parts``, ``appearance.cargo_parts``; all drawn as decals inside
+   the body's outline), nearest wins;
 3. quantises to 8-bit RGB (what V-REP's OpenGL framebuffer holds), applies the
    keep-saturated-colours filter and V-REP's blob detection (``vrep_blob``), labelling
    8-connected components with ``scipy.ndimage.label``;
 4. reads each blob's colour at ``(int(res x), int(res y))`` of the filtered image and names
-   its ``source``: the object that contributes most of the blob's pixels.
+   its ``source``: the object that contributes most of the blob's pixels (``spec``'s
+   numbering; ties go to the first in the order disks, robots, obstacles, regions, wall,
+   each by index).
 
 Images are returned in V-REP's buffer order: ``image[j, i]`` is column ``i`` (from the left)
 of row ``j`` *counted from the bottom*, the pixel ``sim.getVisionSensorImage(cam, i, j, 1, 1)``
-returns. Flip rows (``image[::-1]``) to display it. What is drawn: floor (grey), disks, robot
-bodies (light grey), wheel faces and saturated parts; the white arena walls and the sky are
-not modelled (left black): neither passes the filter, and no disk or robot is behind a wall.
+returns. Flip rows (``image[::-1]``) to display it. What is drawn: floor (grey, unbounded),
+regions, disks, obstacles, the arena's walls when ``scene.arena`` is given (the paper's are
+white: they never pass the filter, and no disk or robot is behind them, so they change no
+blob), robot bodies (light grey), wheel faces and saturated parts; the sky is left black.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from .appearance import (BODY_HEIGHT, BODY_RGB, TYRE_INNER_RADIUS, TYRE_RGB, WHEEL_AZIMUTHS,
-                         WHEEL_DISC_RGB, WHEEL_RADIUS, saturated_parts)
+from . import reference_world as world
+from .appearance import (BODY_HEIGHT, BODY_RGB, REGION_HEIGHT, TYRE_INNER_RADIUS, TYRE_RGB,
+                         WHEEL_AZIMUTHS, WHEEL_DISC_RGB, WHEEL_RADIUS, PartSet, cargo_parts,
+                         saturated_parts)
 from .geometry import Intrinsics, camera_frames, pixel_rays
-from .spec import BlobObservation, CameraScene, CameraSpec
+from .spec import (OBSTACLE_SOURCE, REGION_SOURCE, WALL_SOURCE, BlobObservation, CameraScene,
+                   CameraSpec)
 from .vrep_blob import detect, dominant_source, keep_saturated, pack_blobs
 
 #: Floor colour (V-REP's default floor is grey; any grey fails the filter: S = 0).
@@ -89,23 +102,52 @@ class ReferenceCamera:
             down = dz < 0
             t_floor = np.where(down, -o[2] / dz, np.inf)
             canvas.paint(full, t_floor, down, FLOOR_RGB, NO_ITEM)
+            self._draw_world(canvas, scene, rays, o)
             self._draw_disks(canvas, scene, b, rays, o)
         poses = np.asarray(scene.poses)[b]
+        carried = (np.zeros(poses.shape[0], dtype=np.int8) if scene.carried is None
+                   else np.asarray(scene.carried)[b])
+        palette = scene.item_colours()[1]
         for k in range(poses.shape[0]):
             if k == n:
                 continue
             window = self._robot_window(fr, poses[k], scene.robot_radius)
             if window is not None:
+                cargo = cargo_parts(tuple(palette[carried[k]])) if carried[k] != 0 else None
                 self._draw_robot(canvas, window, rays[window], o, poses[k], k,
-                                 scene.robot_radius)
+                                 scene.robot_radius, cargo)
         return canvas
+
+    @staticmethod
+    def _draw_world(canvas: _Canvas, scene: CameraScene, rays: np.ndarray,
+                    o: np.ndarray) -> None:
+        """Floor regions, obstacles and the arena's walls (``reference_world``)."""
+        full = (slice(0, rays.shape[0]), slice(0, rays.shape[1]))
+        for r, region in enumerate(scene.regions):
+            t = world.region_depth(rays, o, region, REGION_HEIGHT)
+            canvas.paint(full, t, np.isfinite(t), tuple(region.colour), REGION_SOURCE - r)
+        for i, ob in enumerate(scene.obstacles):
+            if ob.kind == "cylinder":
+                t = world.cylinder_depth(rays, o, ob.centre, ob.radius, ob.height, canvas.near)
+            else:
+                t = world.prism_depth(rays, o, ob.corners(), ob.height, canvas.near)
+            canvas.paint(full, t, np.isfinite(t), tuple(ob.colour), OBSTACLE_SOURCE - i)
+        arena = scene.arena
+        if arena is not None:
+            for t in (world.wall_face_depth(rays, o, arena, canvas.near),
+                      world.wall_top_depth(rays, o, arena)):
+                canvas.paint(full, t, np.isfinite(t), tuple(arena.wall_colour), WALL_SOURCE)
 
     def _draw_disks(self, canvas: _Canvas, scene: CameraScene, b: int, rays: np.ndarray,
                     o: np.ndarray) -> None:
         disks = np.asarray(scene.disks_xy, dtype=np.float64)[b]
         if disks.shape[0] == 0:
             return
-        collected = np.asarray(scene.collected, dtype=bool)[b]
+        item_colour, palette = scene.item_colours()
+        row = np.asarray(item_colour)[b].astype(np.int64)
+        drawn = row != 0
+        if not drawn.any():
+            return
         dz = rays[..., 2]
         rows = np.nonzero((dz < 0).any(axis=1))[0]
         if rows.size == 0:
@@ -116,9 +158,10 @@ class ReferenceCamera:
         hx = o[0] + t * r[..., 0]
         hy = o[1] + t * r[..., 1]
         d2 = (hx[..., None] - disks[:, 0]) ** 2 + (hy[..., None] - disks[:, 1]) ** 2
+        d2 = np.where(drawn, d2, np.inf)
         nearest = np.argmin(d2, axis=-1)
         inside = np.take_along_axis(d2, nearest[..., None], -1)[..., 0] <= scene.disk_radius ** 2
-        rgb = np.where(collected[nearest][..., None], (1.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+        rgb = np.asarray(palette, dtype=np.float64)[row[nearest]]
         canvas.paint(window, t, inside & (t > 0), rgb, nearest.astype(np.int64))
 
     def _robot_window(self, fr, pose: np.ndarray, radius: float
@@ -147,7 +190,9 @@ class ReferenceCamera:
         return (slice(j0, j1), slice(i0, i1))
 
     def _draw_robot(self, canvas: _Canvas, window: tuple[slice, slice], rays: np.ndarray,
-                    o: np.ndarray, pose: np.ndarray, k: int, radius: float) -> None:
+                    o: np.ndarray, pose: np.ndarray, k: int, radius: float,
+                    cargo: PartSet | None) -> None:
+        """Body, wheel faces, saturated parts and ``cargo`` (parts, or None) of robot ``k``."""
         item = -(k + 1)
         centre = pose[:2]
         ocx, ocy = o[0] - centre[0], o[1] - centre[1]
@@ -184,12 +229,14 @@ class ReferenceCamera:
             rgb = np.where((rho2 > TYRE_INNER_RADIUS ** 2)[..., None], TYRE_RGB, WHEEL_DISC_RGB)
             canvas.paint(window, t, face, rgb, item, slack=_COPLANAR)
         with np.errstate(invalid="ignore"):
-            self._draw_parts(canvas, window, rays, o, centre, heading, item, radius, outline)
+            for parts in (self.parts, cargo):
+                if parts is not None:
+                    self._draw_parts(canvas, window, rays, o, centre, heading, item, radius,
+                                     outline, parts)
 
     def _draw_parts(self, canvas: _Canvas, window: tuple[slice, slice], rays: np.ndarray,
                     o: np.ndarray, centre: np.ndarray, heading: float, item: int,
-                    radius: float, outline: np.ndarray) -> None:
-        parts = self.parts
+                    radius: float, outline: np.ndarray, parts: PartSet) -> None:
         for p in range(len(parts)):
             t, s1, s2 = self._tangent_hit(rays, o, centre, heading + parts.azimuth[p], radius)
             d1, d2 = s1 - parts.centre_t[p], s2 - parts.centre_z[p]
@@ -231,7 +278,8 @@ class ReferenceCamera:
         return _to_uint8(keep_saturated(self.render(scene, b, n) / 255.0))
 
     def items(self, scene: CameraScene, b: int, n: int) -> np.ndarray:
-        """Which object each pixel shows: disk ``d >= 0``, robot ``-(k+1)``, else ``NO_ITEM``."""
+        """Which object each pixel shows, as a blob ``source`` (disk ``d >= 0``, robot
+        ``-(k+1)``, obstacle, region, wall: ``spec``), else ``NO_ITEM`` (floor, sky)."""
         return self._draw(scene, b, n).item
 
     # ------------------------------------------------------------------ blobs
@@ -244,17 +292,21 @@ class ReferenceCamera:
         if count == 0:
             return {}
         mask = labels > 0
-        n_disks = np.asarray(scene.disks_xy).shape[1]
-        n_robots = np.asarray(scene.poses).shape[1]
         lab, items = labels[mask] - 1, canvas.item[mask]
-        source, has_robot = dominant_source(lab, items, np.ones(lab.shape[0]), count,
-                                            n_disks, n_robots)
+        n_robots = np.asarray(scene.poses).shape[1]
+        source = _name_sources(lab, items, count, np.asarray(scene.disks_xy).shape[1],
+                               n_robots, len(scene.obstacles), len(scene.regions))
+        robot = (items < 0) & (items >= -n_robots)
+        has_robot = np.bincount(lab[robot], minlength=count) > 0
         pairs = np.unique(np.stack([lab, items]), axis=1)
         blobs["n_sources"] = np.bincount(pairs[0], minlength=count)
         blobs["source"] = source
         blobs["has_robot"] = has_robot
         if self.spec.orientation_rule == "paper":
-            blobs["orientation"] = np.where(has_robot, blobs["orientation"], 0.0)
+            upright = robot | ((items <= OBSTACLE_SOURCE) & (items > REGION_SOURCE)) | (
+                items == WALL_SOURCE)
+            standing = np.bincount(lab[upright], minlength=count) > 0
+            blobs["orientation"] = np.where(standing, blobs["orientation"], 0.0)
         return blobs
 
     def observe(self, scene: CameraScene) -> BlobObservation:
@@ -275,6 +327,27 @@ class ReferenceCamera:
 
 
 _PACKED = ("size", "orientation", "x", "y", "width", "height", "colour", "source")
+
+
+def _name_sources(lab: np.ndarray, items: np.ndarray, count: int, n_disks: int,
+                  n_robots: int, n_obstacles: int, n_regions: int) -> np.ndarray:
+    """Each blob's source (``vrep_blob.dominant_source``'s rule, extended to obstacles,
+    regions and the wall: they are numbered after the robots for it, then mapped back)."""
+    rank = items.copy()  # disks and robots keep their codes
+    obstacle = (items <= OBSTACLE_SOURCE) & (items > OBSTACLE_SOURCE - n_obstacles)
+    region = (items <= REGION_SOURCE) & (items > REGION_SOURCE - n_regions)
+    rank[obstacle] = -(n_robots + (OBSTACLE_SOURCE - items[obstacle]) + 1)
+    rank[region] = -(n_robots + n_obstacles + (REGION_SOURCE - items[region]) + 1)
+    rank[items == WALL_SOURCE] = -(n_robots + n_obstacles + n_regions + 1)
+    n_others = n_robots + n_obstacles + n_regions + 1
+    rank[items == NO_ITEM] = n_disks + n_others  # out of range: not counted
+    named, _ = dominant_source(lab, rank, np.ones(lab.shape[0]), count, n_disks, n_others)
+    j = -named.astype(np.int64) - 1  # index among robots, obstacles, regions, wall
+    out = np.where(j >= n_robots, OBSTACLE_SOURCE - (j - n_robots), named)
+    out = np.where(j >= n_robots + n_obstacles, REGION_SOURCE - (j - n_robots - n_obstacles),
+                   out)
+    out = np.where(j >= n_robots + n_obstacles + n_regions, WALL_SOURCE, out)
+    return np.where(named >= 0, named, out).astype(np.int32)
 
 
 def _to_uint8(rgb: np.ndarray) -> np.ndarray:
