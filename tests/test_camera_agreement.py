@@ -6,7 +6,9 @@ camera's output, with position within 1 pixel and size within 20 %. Categories t
 harder (partly hidden disks, merged blobs, disks cut by the image border, robot blobs) are
 measured separately and printed (``pytest -s``). What the controller reads of a matched blob
 (orientation zero or not: how it tells an e-puck from a disk; the angle; the colour; the box
-width and height) must agree at the same >= 98 % rate.
+width and height) must agree at the same >= 98 % rate. The same holds in issue #15's worlds
+(``scenes.world_scene``: every arena shape, obstacles, floor regions, coloured item groups,
+robots carrying items).
 """
 
 from __future__ import annotations
@@ -16,7 +18,8 @@ import pytest
 
 from swarmforage.sense.camera import CameraSpec, FastCamera, ReferenceCamera
 from swarmforage.sense.camera.agreement import compare
-from swarmforage.sense.camera.scenes import random_scene
+from swarmforage.sense.camera.scenes import WORLD_ARENAS, random_scene, world_scene
+from swarmforage.sense.camera.spec import OBSTACLE_SOURCE, REGION_SOURCE, WALL_SOURCE
 from swarmforage.sense.camera.vrep_blob import pack_blobs
 
 RES = 128
@@ -166,3 +169,52 @@ def test_agreement_tilted_higher_camera():
     rates = controller_fields(ref, fast)
     for field in ("zero", "angle", "colour", "width", "height"):
         assert rates[field] >= 0.98, (field, rates)
+
+
+WORLD_SPEC = CameraSpec(max_blobs=64)
+
+
+@pytest.fixture(scope="module", params=sorted(WORLD_ARENAS))
+def world_reference(request):
+    """A world scene per arena shape (12 trials x 5 robots) and the reference's blobs."""
+    scene = world_scene(seed=15, arena=request.param, batch=12)
+    return request.param, scene, ReferenceCamera(WORLD_SPEC).observe(scene)
+
+
+def _kinds(obs):
+    src = obs.source[obs.valid]
+    robot = (src < 0) & (src > OBSTACLE_SOURCE)
+    return {"disk": src >= 0, "robot": robot,
+            "obstacle": (src <= OBSTACLE_SOURCE) & (src > REGION_SOURCE),
+            "region": (src <= REGION_SOURCE) & (src > WALL_SOURCE), "wall": src == WALL_SOURCE,
+            "cargo": robot & (obs.colour[obs.valid] != 1)}  # a robot's non-red blob
+
+
+def test_world_scenes_exercise_every_feature(world_reference):
+    """The reference sees obstacles, regions, coloured items and cargo in every arena (and
+    saturated walls where the arena has them), so the agreement below covers them."""
+    arena, scene, ref = world_reference
+    kinds = _kinds(ref)
+    counts = {k: int(v.sum()) for k, v in kinds.items()}
+    print(arena, counts)
+    for kind in ("disk", "robot", "obstacle", "region", "cargo"):
+        assert counts[kind] >= 3, (arena, counts)
+    saturated_walls = max(scene.arena.wall_colour) > min(scene.arena.wall_colour)
+    assert (counts["wall"] >= 3) == saturated_walls, (arena, counts)
+    disk_colours = set(ref.colour[ref.valid][kinds["disk"]].tolist())
+    assert {1, 2, 3} <= disk_colours, disk_colours  # red, green and blue items
+
+
+@pytest.mark.xfail(reason="fast camera without worlds (h-camera)", strict=False)
+def test_fast_camera_agrees_in_worlds(world_reference):
+    arena, scene, ref = world_reference
+    fast = FastCamera(WORLD_SPEC).observe(scene)
+    result = compare(ref, fast, RES)
+    print(f"{arena}: {result.summary()}")
+    assert result.reference >= 200
+    assert result.rate("matched") >= 0.98, result.misses[:20]
+    assert result.rate("agree") >= 0.98, result.misses[:20]
+    assert result.extra <= 0.02 * result.reference
+    rates = controller_fields(ref, fast)
+    for field in ("zero", "angle", "colour", "width", "height"):
+        assert rates[field] >= 0.98, (arena, field, rates)
