@@ -263,3 +263,39 @@ def test_paper_scenes_unchanged_by_white_walls_and_explicit_palette():
         for field in ("valid", "size", "orientation", "x", "y", "width", "height", "colour",
                       "source", "count"):
             np.testing.assert_array_equal(getattr(obs, field), getattr(ref, field), field)
+
+
+HIGH = CameraSpec(model="reference", height=0.3, tilt_deg=30.0)
+
+
+def high_py(depth: float, z: float) -> float:
+    """py of a point ``depth`` ahead of the camera (along +x) at height ``z``, seen by
+    :data:`HIGH` (axis (cos t, 0, -sin t), up (sin t, 0, cos t))."""
+    t = math.radians(HIGH.tilt_deg)
+    dx, dz = depth, z - HIGH.height
+    yc = dx * math.cos(t) - dz * math.sin(t)
+    zc = dx * math.sin(t) + dz * math.cos(t)
+    return 64 + F * zc / yc
+
+
+def test_box_top_seen_from_above():
+    """From 0.3 m up, tilted 30 deg down: a 0.05 m tall box's near face and top; its edges
+    along y project to image rows, so the middle column is red from the near face's foot
+    (0.3 m ahead, z = 0) to the top's far edge (0.4 m ahead, z = 0.05)."""
+    sc = scene(obstacles=(box_ahead(0.3, -0.05, 0.05, RED, height=0.05, length=0.1),))
+    red = ReferenceCamera(HIGH).filtered(sc, 0, 0)[..., 0] > 0
+    rows = covered(high_py(0.3, 0.0), high_py(0.4, 0.05))
+    assert np.nonzero(red[:, 64])[0].tolist() == rows
+    assert high_py(0.4, 0.05) - high_py(0.3, 0.05) > 5  # the top is several rows deep
+
+
+def test_cylinder_cap_seen_from_above():
+    """As above for a cylinder of radius 0.05 m centred 0.35 m ahead: column 64's ray plane
+    is 0.5 / F off the axis, which moves the cap's far edge by a fraction of a pixel."""
+    cyl = ObstacleSpec(kind="cylinder", centre=(CAM_X + 0.35, 0.0), radius=0.05, height=0.05,
+                       colour=RED)
+    red = ReferenceCamera(HIGH).filtered(scene(obstacles=(cyl,)), 0, 0)[..., 0] > 0
+    col = np.nonzero(red[:, 64])[0]
+    assert col[0] == covered(high_py(0.3, 0.0), RES)[0]
+    assert abs(col[-1] + 0.5 - high_py(0.4, 0.05)) <= 1.0
+    assert high_py(0.4, 0.05) - high_py(0.3, 0.05) > 5
