@@ -29,6 +29,8 @@ from matplotlib.patches import Circle, Patch, Rectangle  # noqa: E402
 from .task.metrics import foraging_read_time, measures_aggregation, round_stats  # noqa: E402
 from .scenario import Scenario  # noqa: E402
 from .storage import Results, slug, write_atomic  # noqa: E402
+from .viewer.mplview import add_obstacles, add_world  # noqa: E402
+from .viewer.shapes import world_shapes  # noqa: E402
 
 FORMATS = ("png", "svg")
 _ROUND_COLOURS = matplotlib.colormaps["tab10"].colors
@@ -257,16 +259,17 @@ def initial_poses(scenario: Scenario) -> Figure:
     rows = -(-len(rounds) // cols)
     fig = Figure(figsize=(4.2 * cols, 4.3 * rows + 0.4), layout="constrained")
     axes = fig.subplots(rows, cols, squeeze=False)
-    half, wall = scenario.arena.half, scenario.arena.wall_thickness
+    half = scenario.arena.half
+    shapes = world_shapes(scenario.arena, scenario.obstacles, scenario.regions)
+    xmin, xmax, ymin, ymax = shapes.extent
     disks = scenario.disk_positions()
     arrow = 0.2 * half
     ringed = False
     for ax in axes.flat[len(rounds):]:
         ax.set_visible(False)
     for ax, r in zip(axes.flat, rounds):
-        ax.add_patch(Rectangle((-half - wall, -half - wall), 2 * (half + wall),
-                               2 * (half + wall), color="0.45"))
-        ax.add_patch(Rectangle((-half, -half), 2 * half, 2 * half, color="0.97"))
+        add_world(ax, shapes, floor_colour="0.97", wall_colour="0.45")
+        add_obstacles(ax, shapes, wall_colour="0.45")
         ax.add_collection(PatchCollection([Circle(xy, scenario.disks.radius) for xy in disks],
                                           color=_DISK_GREEN, alpha=0.55, lw=0))
         under = disks_under_start(scenario, r - 1)
@@ -285,8 +288,7 @@ def initial_poses(scenario: Scenario) -> Figure:
                 ax.annotate(str(i + 1), (x, y), behind, textcoords="offset points",
                             ha="center", va="center", fontsize=8, fontweight="bold",
                             color=_ROBOT)
-        lim = half + wall
-        ax.set(xlim=(-lim, lim), ylim=(-lim, lim), aspect="equal", title=f"round {r}",
+        ax.set(xlim=(xmin, xmax), ylim=(ymin, ymax), aspect="equal", title=f"round {r}",
                xlabel="x [m]", ylabel="y [m]")
     count = scenario.robots.count
     fig.suptitle(f"{scenario.name}: initial poses of {count} robot{'s' * (count > 1)} "

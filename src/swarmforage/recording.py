@@ -22,6 +22,8 @@ from .accel import jit_inline
 from .atomic import write_atomic
 from .errors import ConfigError
 from .scenario import MAX_TRIALS
+from .schema import to_mapping
+from .sense.camera.appearance import item_palette
 from .sense.proximity import sensor_angles
 
 if TYPE_CHECKING:
@@ -103,7 +105,8 @@ class RecordRequest:
 def scene_meta(scenario: "Scenario", round_number: int,
                state_names: Sequence[str]) -> dict:
     """The JSON-able facts a viewer needs to draw a recording without its scenario file:
-    arena, bodies, state names, the proximity ring and the camera's field of view."""
+    arena, bodies, state names, the proximity ring and the camera's field of view, the
+    static world (arena shape, obstacles, regions) and the items' palette."""
     cam, prox = scenario.camera, scenario.proximity
     return {
         "scenario": scenario.name, "round": round_number, "dt": scenario.physics.dt,
@@ -111,6 +114,10 @@ def scene_meta(scenario: "Scenario", round_number: int,
         "wall_thickness": scenario.arena.wall_thickness,
         "robot_radius": scenario.robots.radius, "disk_radius": scenario.disks.radius,
         "collect_radius": scenario.disks.collect_radius,
+        "world": {"arena": to_mapping(scenario.arena),
+                  "obstacles": [to_mapping(o) for o in scenario.obstacles],
+                  "regions": [to_mapping(r) for r in scenario.regions]},
+        "palette": item_palette(scenario.item_groups).tolist(),
         "camera": {"resolution": cam.resolution, "view_angle_deg": cam.view_angle_deg,
                    "forward_offset": cam.forward_offset, "height": cam.height,
                    "tilt_deg": cam.tilt_deg, "far": cam.far},
@@ -127,6 +134,18 @@ _ARRAYS = ("seeds", "times", "poses", "wheels", "state", "proximity", "disks_xy"
 
 class RecordingError(ValueError):
     """A file that is not a readable recording; the message says which and why."""
+
+
+class ItemFrames(NamedTuple):
+    """A recorded trial's items per frame: ``xy`` ``(T, D, 2)`` [m], ``colour`` ``(T, D)``
+    rows of the palette (``meta["palette"]``; 0: not drawn), ``carried`` ``(T, N)`` the
+    palette row of what each robot carries (0: nothing), ``counts`` ``(T,)`` items
+    collected or delivered so far."""
+
+    xy: np.ndarray
+    colour: np.ndarray
+    carried: np.ndarray
+    counts: np.ndarray
 
 
 @dataclass
@@ -154,6 +173,15 @@ class Recording:
         time ``times[k]`` is still green in that state; the camera saw it so)."""
         step = round(self.times[k] / self.meta["dt"])
         return (self.collected_step >= 0) & (self.collected_step < step)
+
+    def item_frames(self, trial: int) -> "ItemFrames":
+        """Where recorded trial ``trial``'s items are and how they look at every frame."""
+        t = self.times.size
+        collected = np.stack([self.collected_at(k)[trial] for k in range(t)])
+        xy = np.broadcast_to(self.disks_xy[trial], (t, *self.disks_xy.shape[1:]))
+        return ItemFrames(xy=xy, colour=np.where(collected, 2, 1).astype(np.int8),
+                          carried=np.zeros(self.poses.shape[1:3], np.int8),
+                          counts=collected.sum(axis=1))
 
     def save(self, path: str | Path) -> Path:
         """Write a compressed ``.npz`` atomically (a temporary file renamed into place)."""

@@ -12,8 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..sense.camera.appearance import PAPER_PALETTE
 from ..sense.camera.spec import COLOUR_BLUE, COLOUR_GREEN, COLOUR_NONE, COLOUR_RED
 from ..recording import Recording
+from .shapes import WorldShapes
 
 #: Known controller states: legend label and colour (kept clear of the disks' green and red).
 STATE_STYLES = {
@@ -34,8 +36,10 @@ BLOB_COLOURS = {COLOUR_NONE: "#777777", COLOUR_RED: "#e41a1c", COLOUR_GREEN: "#2
 class Scene:
     """What does not change during a trial: arena, bodies, sensors (from recording meta).
 
-    ``disks_xy``: ``(D, 2)`` [m]; ``sensor_angles``: ``(S,)`` [rad] relative to the heading;
-    ``fov``: the camera's horizontal view angle [rad]; lengths in metres.
+    ``disks_xy``: ``(D, 2)`` [m] where the items start; ``sensor_angles``: ``(S,)`` [rad]
+    relative to the heading; ``fov``: the camera's horizontal view angle [rad]; lengths in
+    metres; ``shapes``: the arena, obstacles and regions to draw; ``palette``: ``(K, 3)``
+    the colours items show (rows of ``Frame.item_colour``; row 0: not drawn).
     """
 
     title: str
@@ -53,6 +57,8 @@ class Scene:
     fov: float
     camera_offset: float
     camera_tilt: float
+    shapes: WorldShapes
+    palette: np.ndarray
 
     @classmethod
     def from_meta(cls, meta: dict, disks_xy: np.ndarray, title: str = "") -> "Scene":
@@ -67,12 +73,26 @@ class Scene:
                    sensor_range=prox["range"], ring_radius=prox["ring_radius"],
                    no_detection=prox["no_detection"],
                    fov=np.deg2rad(cam["view_angle_deg"]), camera_offset=cam["forward_offset"],
-                   camera_tilt=np.deg2rad(cam["tilt_deg"]))
+                   camera_tilt=np.deg2rad(cam["tilt_deg"]),
+                   shapes=WorldShapes.from_meta(meta.get("world"), meta["arena_side"] / 2.0,
+                                                meta["wall_thickness"]),
+                   palette=np.asarray(meta.get("palette", PAPER_PALETTE), dtype=float))
+
+    @property
+    def delivers(self) -> bool:
+        """Whether items are delivered to a nest (the curve counts deliveries)."""
+        return bool(self.shapes.regions)
+
+    @property
+    def extent(self) -> tuple[float, float, float, float]:
+        """(xmin, xmax, ymin, ymax) [m] of the drawing, walls included."""
+        return self.shapes.extent
 
     @property
     def fov_length(self) -> float:
-        """How far the drawn field-of-view wedge reaches [m]: a third of the arena side."""
-        return 2.0 * self.arena_half / 3.0
+        """How far the drawn field-of-view wedge reaches [m]: a third of the free floor's
+        width (the square arena's side)."""
+        return float(np.ptp(self.shapes.floor, axis=0).max()) / 3.0
 
     @property
     def horizon(self) -> float:
@@ -98,7 +118,10 @@ class Frame:
     ``collected``: ``(D,)`` bool (red disks); ``blobs``: ``(N, K)`` arrays keyed by blob field
     (``valid``, ``x``, ``y``, ``width``, ``height``, ``colour``, ``orientation``);
     ``trail``: ``(L, N, 2)`` recent positions, oldest first, ending at ``poses``;
-    ``curve_times`` / ``curve_counts``: ``(H,)`` the collected-count curve up to now.
+    ``curve_times`` / ``curve_counts``: ``(H,)`` the collected-count curve up to now;
+    ``items_xy``: ``(D, 2)`` where the items are; ``item_colour``: ``(D,)`` each item's
+    row of ``Scene.palette`` (0: not drawn: carried, or waiting to respawn);
+    ``carried``: ``(N,)`` the palette row of what each robot carries (0: nothing).
     """
 
     time: float
@@ -110,10 +133,13 @@ class Frame:
     trail: np.ndarray
     curve_times: np.ndarray
     curve_counts: np.ndarray
+    items_xy: np.ndarray
+    item_colour: np.ndarray
+    carried: np.ndarray
 
     @property
     def count(self) -> int:
-        return int(self.collected.sum())
+        return int(self.curve_counts[-1]) if self.curve_counts.size else 0
 
 
 @dataclass(frozen=True)
@@ -121,7 +147,9 @@ class TrialFrames:
     """Every recorded frame of one trial, as arrays over frames ``T``.
 
     ``times``: ``(T,)`` [s]; ``poses``: ``(T, N, 3)``; ``state``: ``(T, N)``;
-    ``proximity``: ``(T, N, S)``; ``collected``: ``(T, D)`` bool; ``blobs``: ``(T, N, K)``.
+    ``proximity``: ``(T, N, S)``; ``collected``: ``(T, D)`` bool; ``blobs``: ``(T, N, K)``;
+    ``items_xy``: ``(T, D, 2)``; ``item_colour``: ``(T, D)``; ``carried``: ``(T, N)``;
+    ``counts``: ``(T,)`` items collected or delivered by each frame (see :class:`Frame`).
     """
 
     scene: Scene
@@ -131,6 +159,10 @@ class TrialFrames:
     proximity: np.ndarray
     collected: np.ndarray
     blobs: dict[str, np.ndarray]
+    items_xy: np.ndarray
+    item_colour: np.ndarray
+    carried: np.ndarray
+    counts: np.ndarray
 
     @classmethod
     def from_recording(cls, recording: Recording, trial: int = 0) -> "TrialFrames":
@@ -144,11 +176,14 @@ class TrialFrames:
                  f"(seed {int(recording.seeds[trial])})")
         collected = np.stack([recording.collected_at(k)[trial]
                               for k in range(recording.times.size)])
+        items = recording.item_frames(trial)
         return cls(scene=Scene.from_meta(meta, recording.disks_xy[trial], title),
                    times=np.asarray(recording.times, float), poses=recording.poses[trial],
                    state=recording.state[trial], proximity=recording.proximity[trial],
                    collected=collected,
-                   blobs={k: v[trial] for k, v in recording.blobs.items()})
+                   blobs={k: v[trial] for k, v in recording.blobs.items()},
+                   items_xy=items.xy, item_colour=items.colour, carried=items.carried,
+                   counts=items.counts)
 
     @property
     def n_frames(self) -> int:
@@ -162,12 +197,9 @@ class TrialFrames:
         return TrialFrames(scene=self.scene, times=self.times[pick], poses=self.poses[pick],
                            state=self.state[pick], proximity=self.proximity[pick],
                            collected=self.collected[pick],
-                           blobs={k: v[pick] for k, v in self.blobs.items()})
-
-    @property
-    def counts(self) -> np.ndarray:
-        """``(T,)`` disks collected at each frame."""
-        return self.collected.sum(axis=1)
+                           blobs={k: v[pick] for k, v in self.blobs.items()},
+                           items_xy=self.items_xy[pick], item_colour=self.item_colour[pick],
+                           carried=self.carried[pick], counts=self.counts[pick])
 
     def trail_start(self, k: int, trail_seconds: float) -> int:
         """First frame of the trail of frame ``k``: frames less than ``trail_seconds`` old."""
@@ -180,7 +212,9 @@ class TrialFrames:
                      proximity=self.proximity[k], collected=self.collected[k],
                      blobs={name: v[k] for name, v in self.blobs.items()},
                      trail=self.poses[start:k + 1, :, :2],
-                     curve_times=self.times[:k + 1], curve_counts=self.counts[:k + 1])
+                     curve_times=self.times[:k + 1], curve_counts=self.counts[:k + 1],
+                     items_xy=self.items_xy[k], item_colour=self.item_colour[k],
+                     carried=self.carried[k])
 
     def frame_indices(self, fps: float, speed: float = 1.0, start: float = 0.0,
                       end: float | None = None) -> np.ndarray:

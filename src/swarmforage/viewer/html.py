@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .frames import BLOB_COLOURS, DISK_GREEN, DISK_RED, TrialFrames
+from .shapes import hex_colour
 
 #: Where the template takes the data and the title.
 _DATA_MARK = "/*__REPLAY_DATA__*/null"
@@ -40,6 +41,20 @@ def _packed_blobs(blobs: dict[str, np.ndarray]) -> dict:
             "colour": _b64(blobs["colour"][valid], "u1"), "shape": _b64(shape, "u1")}
 
 
+def _world(scene) -> dict:
+    """The static world's outlines (``shapes``) and the items' palette, JSON-able."""
+    shapes = scene.shapes
+
+    def outlines(items, white_as=None):
+        return [{"xy": o.xy.round(5).tolist(),
+                 "colour": white_as if white_as and min(o.rgb) > 0.9 else hex_colour(o.rgb)}
+                for o in items]
+    return {"extent": list(shapes.extent), "floor": shapes.floor.round(5).tolist(),
+            "walls": outlines(shapes.walls, "#9a9a9a"), "regions": outlines(shapes.regions),
+            "obstacles": outlines(shapes.obstacles, "#9a9a9a"),
+            "palette": [hex_colour(tuple(rgb)) for rgb in scene.palette]}
+
+
 def payload(frames: TrialFrames) -> dict:
     """Everything the page draws, JSON-able. Array shapes as in ``TrialFrames``."""
     scene = frames.scene
@@ -56,6 +71,7 @@ def payload(frames: TrialFrames) -> dict:
             "cameraOffset": scene.camera_offset, "fovLength": scene.fov_length,
             "horizon": scene.horizon, "diskGreen": DISK_GREEN, "diskRed": DISK_RED,
             "blobColours": {str(k): v for k, v in BLOB_COLOURS.items()},
+            **_world(scene),
         },
         "frames": {
             "count": t, "robots": n, "sensors": frames.proximity.shape[-1],
@@ -63,6 +79,11 @@ def payload(frames: TrialFrames) -> dict:
             "state": _b64(frames.state, "u1"), "proximity": _b64(frames.proximity, "<f4"),
             "collected": _b64(frames.collected, "u1"), "counts": _b64(frames.counts, "<u2"),
             "blobs": _packed_blobs(frames.blobs),
+            "itemColour": _b64(frames.item_colour, "u1"),
+            "carried": _b64(frames.carried, "u1"),
+            # positions per frame only when items move (carried, respawned)
+            "itemsXY": (_b64(frames.items_xy, "<f4")
+                        if np.any(frames.items_xy != frames.items_xy[:1]) else None),
         },
     }
 

@@ -70,17 +70,21 @@ class LiveSession:
     def _step(self) -> Frame:
         """Take one simulation step and return the frame of the state it started from."""
         sim = self.sim
-        time_, poses, collected = sim.time, sim.state.poses[0].copy(), sim.state.collected[0]
+        state = sim.state
+        time_, poses, collected = sim.time, state.poses[0].copy(), state.collected[0].copy()
+        items = (state.disks_xy[0].copy(), state.item_colour[0].copy(),
+                 state.carried[0].copy())
         obs = sim.observation  # what the step decides on
         sim.step()
         self._trail.append(poses[:, :2])
         self._curve_times.append(time_)
-        self._curve_counts.append(int(collected.sum()))
-        return Frame(time=time_, poses=poses, state=sim.state.controller_state[0].copy(),
-                     proximity=obs.proximity[0], collected=collected.copy(),
+        self._curve_counts.append(int(sim.counts.array()[0, -2]))  # before this step
+        return Frame(time=time_, poses=poses, state=state.controller_state[0].copy(),
+                     proximity=obs.proximity[0], collected=collected,
                      blobs={name: getattr(obs.blobs, name)[0] for name in BLOB_FIELDS},
                      trail=np.stack(self._trail), curve_times=np.array(self._curve_times),
-                     curve_counts=np.array(self._curve_counts))
+                     curve_counts=np.array(self._curve_counts), items_xy=items[0],
+                     item_colour=items[1], carried=items[2])
 
     def advance(self, steps: int) -> None:
         """Take up to ``steps`` steps (fewer at the end of the trial)."""

@@ -13,10 +13,11 @@ import numpy as np
 from matplotlib.collections import EllipseCollection, LineCollection, PolyCollection
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.patches import Patch, Rectangle
+from matplotlib.patches import Patch, Polygon
 
 from .frames import (DISK_GREEN, DISK_RED, Frame, Scene, blob_boxes, camera_wedges, headings,
                      proximity_activation, sensor_rays)
+from .shapes import Outline, WorldShapes
 
 _FLOOR, _WALL = "#fbfaf6", "#9a9a9a"
 _FOV_FACE, _FOV_SELECTED = (1.0, 0.78, 0.0, 0.10), (1.0, 0.78, 0.0, 0.25)
@@ -61,20 +62,19 @@ class ArenaView:
     # -- construction -------------------------------------------------------------------
     def _build_arena(self, robots: int) -> None:
         sc, ax = self.scene, self.arena
-        extent = sc.arena_half + sc.wall_thickness
-        ax.set_xlim(-extent, extent)
-        ax.set_ylim(-extent, extent)
+        shapes = sc.shapes
+        xmin, xmax, ymin, ymax = shapes.extent
+        ax.set_xlim(xmin, xmax)
+        ax.set_ylim(ymin, ymax)
         ax.set_aspect("equal")
         ax.set_axis_off()
-        ax.add_patch(Rectangle((-extent, -extent), 2 * extent, 2 * extent, color=_WALL))
-        floor = Rectangle((-sc.arena_half, -sc.arena_half), 2 * sc.arena_half,
-                          2 * sc.arena_half, color=_FLOOR)
-        ax.add_patch(floor)
+        floor = add_world(ax, shapes)
         diameter = 2 * sc.disk_radius
         self.disks = EllipseCollection(diameter, diameter, 0.0, units="xy",
                                        offsets=sc.disks_xy, offset_transform=ax.transData,
                                        facecolors=DISK_GREEN, zorder=2)
         ax.add_collection(self.disks)
+        add_obstacles(ax, shapes)
         self.wedges = PolyCollection([], facecolors=_FOV_FACE, edgecolors="none", zorder=3)
         self.trails = LineCollection([], linewidths=1.6, alpha=0.45, zorder=4)
         for clipped in (self.wedges, self.trails):
@@ -90,6 +90,12 @@ class ArenaView:
         ax.add_collection(self.robots)
         self.noses = LineCollection([], colors="white", linewidths=2.0, zorder=7)
         ax.add_collection(self.noses)
+        cargo = sc.robot_radius
+        self.cargo = EllipseCollection(cargo, cargo, 0.0, units="xy",
+                                       offsets=np.zeros((robots, 2)),
+                                       offset_transform=ax.transData, edgecolors="none",
+                                       zorder=7.5)
+        ax.add_collection(self.cargo)
         self.labels = [ax.text(0, 0, str(i + 1), fontsize=8, fontweight="bold", zorder=8)
                        for i in range(robots)]
 
@@ -159,7 +165,10 @@ class ArenaView:
         sc = self.scene
         colours = [self.styles[s][2] if s < len(self.styles) else "black"
                    for s in frame.state]
-        self.disks.set_facecolor(np.where(frame.collected, DISK_RED, DISK_GREEN))
+        self.disks.set_offsets(frame.items_xy)
+        self.disks.set_facecolor(_item_colours(frame.item_colour, sc.palette))
+        self.cargo.set_offsets(frame.poses[:, :2])
+        self.cargo.set_facecolor(_item_colours(frame.carried, sc.palette))
         self.robots.set_offsets(frame.poses[:, :2])
         self.robots.set_facecolor(colours)
         self.noses.set_segments(headings(frame.poses, sc.robot_radius))
@@ -181,7 +190,8 @@ class ArenaView:
         self._update_eye(frame)
         name, label, _ = self.styles[frame.state[self.selected]]
         self.title.set_text(f"{sc.title}    t = {frame.time:6.2f} s    "
-                            f"{frame.count} / {len(sc.disks_xy)} collected")
+                            f"{frame.count} / {len(sc.disks_xy)} "
+                            f"{'delivered' if sc.delivers else 'collected'}")
         self.eye_title.set_text(f"robot {self.selected + 1}: {label}")
 
     def _update_eye(self, frame: Frame) -> None:
@@ -205,3 +215,43 @@ class ArenaView:
     def robot_centres(self) -> np.ndarray:
         """``(N, 2)`` where the robots are drawn [m] (for tests and hit-testing)."""
         return np.asarray(self.robots.get_offsets())
+
+
+def _item_colours(rows: np.ndarray, palette: np.ndarray) -> np.ndarray:
+    """RGBA of items (or cargo) showing ``rows`` of ``palette``; row 0 is transparent. The
+    paper's green and red are drawn in the viewer's own shades."""
+    rgba = np.ones((len(rows), 4))
+    rgba[:, :3] = palette[rows]
+    rgba[rows == 0, 3] = 0.0
+    shades = {(0.0, 1.0, 0.0): DISK_GREEN, (1.0, 0.0, 0.0): DISK_RED}
+    for rgb, shade in shades.items():
+        same = np.all(rgba[:, :3] == rgb, axis=1) & (rows != 0)
+        rgba[same, :3] = [int(shade[k:k + 2], 16) / 255 for k in (1, 3, 5)]
+    return rgba
+
+
+def _drawn(outline: Outline, white_as: str) -> str | tuple:
+    """How a wall or an obstacle is filled: its colour, or ``white_as`` when it is white
+    (the floor is almost white)."""
+    return white_as if min(outline.rgb) > 0.9 else outline.rgb
+
+
+def add_world(ax, shapes: WorldShapes, floor_colour: str = _FLOOR,
+              wall_colour: str = _WALL) -> Polygon:
+    """Draw the walls, the floor and its regions on ``ax``; returns the floor patch (to
+    clip what must stay on the floor)."""
+    for wall in shapes.walls:
+        ax.add_patch(Polygon(wall.xy, closed=True, color=_drawn(wall, wall_colour), lw=0))
+    floor = Polygon(shapes.floor, closed=True, color=floor_colour)
+    ax.add_patch(floor)
+    for region in shapes.regions:  # painted floor: a tint of its colour
+        ax.add_patch(Polygon(region.xy, closed=True, facecolor=(*region.rgb, 0.3),
+                             edgecolor=region.rgb, lw=1.0, zorder=1))
+    return floor
+
+
+def add_obstacles(ax, shapes: WorldShapes, wall_colour: str = _WALL) -> None:
+    """Draw the obstacles' footprints on ``ax`` (above the floor's items and trails)."""
+    for obstacle in shapes.obstacles:
+        ax.add_patch(Polygon(obstacle.xy, closed=True, facecolor=_drawn(obstacle, wall_colour),
+                             edgecolor="#555555", lw=0.8, zorder=5.5))
