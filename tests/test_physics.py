@@ -16,6 +16,7 @@ from swarmforage.act.motion import arc
 from swarmforage.act.motors import wheel_speed
 from swarmforage.scenario import PhysicsSpec
 from swarmforage.task.collection import collect
+from swarmforage.geometry import square_scene
 
 R = 0.037
 
@@ -45,7 +46,7 @@ def resolve_contacts(previous: np.ndarray, xy: np.ndarray, radius: float,
     for b in range(xy.shape[0]):
         resolve(np.ascontiguousarray(previous[b], dtype=np.float64), out[b], radius, half,
                 OVERLAP_TOLERANCE, PUSH_ITERATIONS, np.empty(n, np.int64), np.empty((n, 2)),
-                np.empty(n, np.bool_))
+                np.empty(n, np.bool_), square_scene(half))
     return out
 
 

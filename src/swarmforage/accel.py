@@ -18,7 +18,7 @@ import numba
 _parallel = True
 #: The files whose functions the kernels compile (their cache depends on all of them).
 KERNEL_SOURCES = ("accel.py", "step.py", "world.py", "recording.py", "neighbours.py",
-                  "portable_math.py",
+                  "portable_math.py", "geometry.py",
                   "sense/**/*.py", "act/*.py", "task/*.py", "controllers/*.py")
 
 

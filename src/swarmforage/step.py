@@ -199,9 +199,10 @@ class Stepper:
         sc = sim.scenario
         self.sim = sim
         self.proximity = proximity.proximity_params(sc.proximity, sc.arena.half,
-                                                    sc.robots.radius)
+                                                    sc.robots.radius, sc.arena,
+                                                    sc.obstacles)
         self.act_prm = act_params(sc.physics, sc.robots.radius, sc.arena.half,
-                                  sc.disks.collect_radius)
+                                  sc.disks.collect_radius, sc.arena, sc.obstacles)
 
     # one step from Python ------------------------------------------------------------
     def sense(self, timer=None) -> None:

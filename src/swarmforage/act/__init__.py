@@ -17,6 +17,7 @@ import numba
 import numpy as np
 
 from .. import epuck
+from ..geometry import StaticScene, square_scene, static_scene
 from ..accel import jit, jit_parallel, parallel_enabled
 from ..task.collection import collect
 from .contacts import (OVERLAP_TOLERANCE, PUSH_ITERATIONS, KinematicContacts, make_contacts,
@@ -25,6 +26,7 @@ from .motion import arc
 from .motors import MOTOR_MODELS, wheel_speed
 
 if TYPE_CHECKING:
+    from ..arena import ArenaSpec, ObstacleSpec
     from ..scenario import PhysicsSpec
     from ..world import World
 
@@ -66,13 +68,18 @@ class ActParams(NamedTuple):
     tolerance: float
     #: Push iterations of contact resolution (``contacts.PUSH_ITERATIONS``).
     iterations: int
+    #: The walls and obstacles robots stay out of (``geometry.static_scene``).
+    static: StaticScene
 
 
 @functools.lru_cache(maxsize=32)
-def act_params(ph: PhysicsSpec, radius: float, half: float, collect_radius: float
+def act_params(ph: PhysicsSpec, radius: float, half: float, collect_radius: float,
+               arena: ArenaSpec | None = None, obstacles: tuple[ObstacleSpec, ...] = ()
                ) -> ActParams:
     """The :class:`ActParams` of physics ``ph``, body ``radius`` [m], arena ``half`` side
-    [m] and ``collect_radius`` [m]; cached (they change only with the scene)."""
+    [m], ``collect_radius`` [m] and the static scene of ``arena`` and ``obstacles``
+    (default: the bare square arena of side ``2 half``); cached (they change only with
+    the scene)."""
     h = ph.dt / ph.substeps
     return ActParams(
         h=h, substeps=int(ph.substeps), motor=MOTOR_MODELS.index(ph.motor),
@@ -80,7 +87,8 @@ def act_params(ph: PhysicsSpec, radius: float, half: float, collect_radius: floa
         accel=float(ph.max_wheel_acceleration * h), radius=float(radius), half=float(half),
         collect2=float(collect_radius ** 2), max_wheel=float(epuck.MAX_WHEEL_SPEED),
         wheel_radius=float(epuck.WHEEL_RADIUS), wheel_distance=float(epuck.WHEEL_DISTANCE),
-        tolerance=OVERLAP_TOLERANCE, iterations=PUSH_ITERATIONS)
+        tolerance=OVERLAP_TOLERANCE, iterations=PUSH_ITERATIONS,
+        static=square_scene(half) if arena is None else static_scene(arena, obstacles))
 
 
 @jit
@@ -116,7 +124,7 @@ def _act(b, poses, wheels, disks, collected_by, collected_step, command, step, p
             xy[i, 0], xy[i, 1] = x, y
             poses[b, i, 2] = th
         resolve(previous, xy, prm.radius, prm.half, prm.tolerance, prm.iterations, near,
-                push, stuck)
+                push, stuck, prm.static)
         for i in range(n):
             poses[b, i, 0], poses[b, i, 1] = xy[i, 0], xy[i, 1]
     _collect_trial(b, disks, collected_by, collected_step, step, prm, newly, xy, near)

@@ -1,8 +1,8 @@
 """How robots move in contact (``physics.contacts``), and which stage a batch uses.
 
 kinematic (the default; compiled, here): every robot drives its exact arc, then
-overlapping robots are pushed apart and clamped inside the walls (:func:`resolve`);
-robots have no mass. rigid: discs with mass in a Chipmunk2D world (``act.rigid``, pymunk,
+overlapping robots are pushed apart and kept inside the walls and out of the obstacles
+(:func:`resolve`); robots have no mass. rigid: discs with mass in a Chipmunk2D world (``act.rigid``, pymunk,
 the optional ``rigid`` extra), a Python stage. :func:`make_contacts` gives the stage
 object that ``act.act_batch`` dispatches on. This module imports neither the scenario
 nor pymunk, so ``scenario`` can check a rigid choice at load time.
@@ -17,6 +17,7 @@ import numpy as np
 
 from ..accel import jit
 from ..errors import ConfigError
+from ..geometry import is_free, push_out
 from ..neighbours import DENSE_LIMIT, maybe_grid, neighbours
 
 if TYPE_CHECKING:
@@ -44,19 +45,35 @@ def _clamp(xy, radius, half):
 
 
 @jit
-def resolve(previous, xy, radius, half, tolerance, iterations, near, push, stuck):
-    """Positions ``xy`` ``(N, 2)`` of one trial, in place, made free of overlaps and inside
-    the walls (``previous``: the positions before the move, non-overlapping; ``near``,
-    ``push``, ``stuck``: scratch of N indices, ``(N, 2)`` floats, N bools).
+def _keep_in(xy, radius, half, static):
+    """Every robot of ``xy`` inside the walls: the square arena's clamp (the paper's float
+    operations) when the static scene holds nothing more, else ``geometry.push_out``."""
+    if static.solid:
+        for i in range(xy.shape[0]):
+            push_out(static, xy, i, radius)
+    else:
+        _clamp(xy, radius, half)
+
+
+@jit
+def resolve(previous, xy, radius, half, tolerance, iterations, near, push, stuck, static):
+    """Positions ``xy`` ``(N, 2)`` of one trial, in place, made free of overlaps, inside
+    the walls and out of the obstacles of ``static`` (a ``geometry.StaticScene``; a bare
+    square arena is clamped to ``|x|, |y| <= half - radius``) (``previous``: the
+    positions before the move, valid; ``near``, ``push``, ``stuck``: scratch of N
+    indices, ``(N, 2)`` floats, N bools).
 
     Overlapping pairs are pushed apart along their centre line, each by half the overlap
     (pushes summed per robot in increasing order of the other robot; coincident centres
-    part along +x for the higher index), for ``iterations`` Jacobi iterations; robots
-    still overlapping by more than ``tolerance`` after that get their move undone (their
-    previous positions are restored), which always terminates with a valid state."""
+    part along +x for the higher index), for ``iterations`` Jacobi iterations, each
+    followed by the walls' and obstacles' push; robots still overlapping another robot
+    by more than ``tolerance``, or a wall or obstacle by more than ``tolerance``, after
+    that get their move undone (their previous positions are restored), which always
+    terminates with a valid state."""
     n = xy.shape[0]
     dense = n <= DENSE_LIMIT
-    _clamp(xy, radius, half)
+    solid = static.solid
+    _keep_in(xy, radius, half, static)
     reach2 = (2 * radius - 0.0) * (2 * radius - 0.0)
     grid = maybe_grid(xy, 2 * radius, dense)  # a stand-in when dense: built once
     for iteration in range(iterations):
@@ -79,11 +96,13 @@ def resolve(previous, xy, radius, half, tolerance, iterations, near, push, stuck
                 push[i, 0] += ux * (0.5 * depth)
                 push[i, 1] += uy * (0.5 * depth)
         if not any_pair:
-            return
+            if not solid:
+                return
+            break  # the obstacles' pushes may conflict: the final check below
         for i in range(n):
             xy[i, 0] += push[i, 0]
             xy[i, 1] += push[i, 1]
-        _clamp(xy, radius, half)
+        _keep_in(xy, radius, half, static)
     stuck[:] = False
     reach2 = (2 * radius - tolerance) * (2 * radius - tolerance)
     while True:
@@ -91,7 +110,10 @@ def resolve(previous, xy, radius, half, tolerance, iterations, near, push, stuck
             grid = maybe_grid(xy, 2 * radius, dense)
         bad = False
         for i in range(n):  # marking as we go is safe: the test reads positions only
-            if not stuck[i] and neighbours(near, xy, i, grid, reach2, dense) > 0:
+            if stuck[i]:
+                continue
+            if neighbours(near, xy, i, grid, reach2, dense) > 0 or (
+                    solid and not is_free(static, xy[i, 0], xy[i, 1], radius - tolerance)):
                 bad = True
                 stuck[i] = True
         if not bad:
