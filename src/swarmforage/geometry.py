@@ -127,6 +127,18 @@ def square_scene(half: float) -> StaticScene:
     return static_scene(ArenaSpec(side=2.0 * float(half)))
 
 
+def static_fields(static: StaticScene) -> dict:
+    """``static``'s fields as ``static_<field>`` keywords: how a stage's parameters carry
+    it (numba's parallel loops take no NamedTuple nested in another; :func:`static_of`)."""
+    return {f"static_{name}": value for name, value in static._asdict().items()}
+
+
+@jit
+def static_of(prm):
+    """The :class:`StaticScene` a stage's parameters carry as :func:`static_fields`."""
+    return StaticScene(prm.static_shape, prm.static_half_x, prm.static_half_y, prm.static_radius, prm.static_segments, prm.static_circles, prm.static_walls, prm.static_boxes, prm.static_x0, prm.static_y0, prm.static_cell, prm.static_nx, prm.static_ny, prm.static_start, prm.static_items, prm.static_margin, prm.static_solid)
+
+
 @jit
 def nearest_on_segment(x, y, x0, y0, x1, y1):
     """The point of segment ``(x0, y0)-(x1, y1)`` nearest to ``(x, y)``."""
@@ -290,3 +302,51 @@ def push_out(static, xy, i, radius):
             elif best < radius:
                 x, y = _away(x, y, bx, by, radius)
     xy[i, 0], xy[i, 1] = x, y
+
+
+def _cross(o, a, b) -> float:
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def segments_cross(a, b, c, d) -> bool:
+    """Whether segments ``a-b`` and ``c-d`` share a point (touching counts)."""
+    d1, d2, d3, d4 = _cross(c, d, a), _cross(c, d, b), _cross(a, b, c), _cross(a, b, d)
+    if ((d1 > 0 > d2) or (d1 < 0 < d2)) and ((d3 > 0 > d4) or (d3 < 0 < d4)):
+        return True
+
+    def on(p, q, r):  # r on segment p-q, given collinear
+        return (min(p[0], q[0]) <= r[0] <= max(p[0], q[0])
+                and min(p[1], q[1]) <= r[1] <= max(p[1], q[1]))
+    return ((d1 == 0 and on(c, d, a)) or (d2 == 0 and on(c, d, b))
+            or (d3 == 0 and on(a, b, c)) or (d4 == 0 and on(a, b, d)))
+
+
+def crossing_edges(vertices) -> tuple[int, int] | None:
+    """The first two edges ``(i, j)`` of a closed polygon that meet though they are not
+    neighbours (edge ``i`` runs from vertex ``i`` to ``i + 1``), or None: the polygon is
+    simple. Setup code: all pairs."""
+    v = [tuple(map(float, p)) for p in vertices]
+    n = len(v)
+    for i in range(n):
+        for j in range(i + 1, n):
+            if j == i + 1 or (i == 0 and j == n - 1):
+                continue
+            if segments_cross(v[i], v[(i + 1) % n], v[j], v[(j + 1) % n]):
+                return i, j
+    return None
+
+
+def inside_arena(arena: ArenaSpec, points, margin: float = 0.0) -> bool:
+    """Whether every point of ``points`` lies on the free floor of the bare ``arena`` by
+    ``margin`` [m] and, for a polygon arena, the closed path through them crosses none of
+    its walls (a convex shape inside it then is, as its corners are)."""
+    static = static_scene(arena)
+    pts = [tuple(map(float, p)) for p in points]
+    if not all(is_free(static, x, y, margin) for x, y in pts):
+        return False
+    if arena.shape != "polygon" or len(pts) < 2:
+        return True
+    v = arena.vertices
+    edges = list(zip(pts, pts[1:] + pts[:1]))
+    return not any(segments_cross(a, b, v[k], v[(k + 1) % len(v)])
+                   for a, b in edges for k in range(len(v)))

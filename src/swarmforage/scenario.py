@@ -23,8 +23,7 @@ from .arena import ArenaSpec, Colour, ObstacleSpec, RegionSpec
 from .act.contacts import rigid_contacts_class
 from .sense.camera.spec import CameraSpec
 from .errors import ConfigError, read_user_text
-from .layout import (MAX_COVER, ROBOT_GAP, disk_room, random_disks, random_poses,
-                     robot_room)
+from .layout import MAX_COVER, ROBOT_GAP, Floor, random_disks, random_poses, room
 from .schema import from_mapping, option, to_mapping
 
 Pose = tuple[float, float, float]
@@ -314,37 +313,86 @@ class Scenario:
                               allowed="items in [[items]] groups only; [disks] keeps "
                                       "their radius, collect_radius and height")
         half = self.arena.half
+        floor = self._check_static()
+        radius = self.disks.radius
+        for g, group in enumerate(self.items):
+            if group.positions is None:
+                self._check_room(f"items[{g}].count", group.n, room(2 * radius, radius,
+                                 self.arena, self.obstacles),
+                                 f"items of radius {radius:g} m, covering")
+            else:
+                _check_points(np.asarray(group.positions, np.float64).reshape(-1, 2),
+                              f"items[{g}].positions", self.arena, floor)
         if self.disks.positions is None:
             self._check_room("disks.count", self.disks.n,
-                             disk_room(self.disks.radius, half),
-                             f"disks of radius {self.disks.radius:g} m, covering")
-        disks = self.disk_positions()
-        outside = np.abs(disks) > half
-        if outside.any():
-            i = int(np.nonzero(outside.any(axis=1))[0][0])
-            raise ConfigError(f"disks.positions[{i}]", f"{disks[i].tolist()} is outside the "
-                              "arena", allowed=f"|x|, |y| <= {half:g} (arena.side / 2)")
+                             room(2 * radius, radius, self.arena, self.obstacles),
+                             f"disks of radius {radius:g} m, covering")
+        _check_points(self.disk_positions(), "disks.positions", self.arena, floor)
         if self.robots.rounds is not None:
             for r in range(self.robots.n_rounds):
-                _check_poses(self.initial_poses(r), self.robots.radius, half, r)
+                _check_poses(self.initial_poses(r), self.robots.radius, half, r,
+                             self.arena, floor)
         else:
+            inside = (floor.region(self.robots.start_region)
+                      if self.robots.start_region is not None else None)
+            radius = self.robots.radius
             self._check_room("robots.count", self.robots.count,
-                             robot_room(self.robots.radius, half),
+                             room(2 * radius + ROBOT_GAP, radius + ROBOT_GAP, self.arena,
+                                  self.obstacles, inside),
                              f"robots: bodies with half their {ROBOT_GAP:g} m gap around "
                              "them covering at most")
         if _CHECK_CONTROLLER.get():
             from .controllers import controller_options  # late import: registry needs scenario
             controller_options(self.controller)
 
+    def _check_static(self) -> Floor:
+        """The static world's own checks (a simple polygon, obstacles and regions inside
+        the arena, rigid contacts only in the bare square, a start region that exists);
+        the :class:`~swarmforage.layout.Floor` the layouts use."""
+        from .geometry import crossing_edges, inside_arena
+        arena = self.arena
+        if arena.shape == "polygon":
+            crossing = crossing_edges(arena.vertices)
+            if crossing is not None:
+                i, j = crossing
+                raise ConfigError("arena.vertices", f"edges {i} and {j} cross: the polygon "
+                                  "is not simple", allowed="corners of a simple polygon, in "
+                                  "order (edges meet only their neighbours)")
+        for i, o in enumerate(self.obstacles):
+            inside = (inside_arena(arena, [o.centre], o.radius) if o.kind == "cylinder"
+                      else inside_arena(arena, o.corners()))
+            if not inside:
+                raise ConfigError(f"obstacles[{i}]", f"a {o.kind} at least partly outside "
+                                  "the arena", allowed=f"a {o.kind} wholly on the free floor "
+                                  f"({_floor_text(arena)})")
+        for i, r in enumerate(self.regions):
+            x0, x1, y0, y1 = r.bounds
+            inside = (inside_arena(arena, [r.centre], r.radius) if r.shape == "circle"
+                      else inside_arena(arena, [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]))
+            if not inside:
+                raise ConfigError(f"regions[{i}]", "overlaps a wall or lies outside the "
+                                  "arena", allowed=f"a region wholly on the free floor "
+                                  f"({_floor_text(arena)})")
+        if self.physics.contacts == "rigid" and (arena.shape != "square" or self.obstacles):
+            raise ConfigError("physics.contacts", "rigid contacts support the square arena "
+                              "only (no obstacles, no other shape)",
+                              allowed="kinematic; or rigid in a square arena without "
+                                      "[[obstacles]]", value="rigid")
+        floor = Floor(arena, self.obstacles, self.regions)
+        if self.robots.start_region is not None:
+            floor.region(self.robots.start_region)
+        return floor
+
     def _check_room(self, key: str, count: int, most: int, what: str) -> None:
         """Refuse a random layout of more items than fit (:mod:`~swarmforage.layout`): its
         placement would search for a very long time before failing."""
         if count > most:
-            items = key.split(".")[0]
+            items = key.split(".")[0].split("[")[0]
+            where = (f"{self.arena.side:g} m arena" if self.arena.shape == "square"
+                     else f"{self.arena.shape} arena")
             raise ConfigError(key, f"{count} {items} do not fit a random layout in this "
-                              f"{self.arena.side:g} m arena",
-                              allowed=f"at most {most} {what} {MAX_COVER * 100:g} % of the "
-                              "floor")
+                              f"{where}", allowed=f"at most {most} {what} "
+                              f"{MAX_COVER * 100:g} % of the free floor")
 
     # -- derived data -------------------------------------------------------------------
     @property
@@ -416,11 +464,51 @@ def parse_rounds(text: str, n_rounds: int, option: str = "--rounds") -> tuple[in
     return tuple(rounds)
 
 
-def _check_poses(poses: np.ndarray, radius: float, half: float, r: int) -> None:
+def _floor_text(arena: ArenaSpec, margin: float = 0.0) -> str:
+    """The free floor (less ``margin`` [m]) in words, for an error's allowed range."""
+    if arena.shape == "square":
+        return f"|x|, |y| <= {arena.half - margin:g}"
+    if arena.shape == "rectangle":
+        return f"|x| <= {arena.half_x - margin:g}, |y| <= {arena.half_y - margin:g}"
+    if arena.shape == "circle":
+        return f"x^2 + y^2 <= {arena.radius - margin:g}^2"
+    return f"inside arena.vertices by {margin:g} m" if margin else "inside arena.vertices"
+
+
+def _check_points(points: np.ndarray, key: str, arena: ArenaSpec, floor: Floor) -> None:
+    """Item centres ``points`` ``(K, 2)`` on the free floor: inside the arena (the square's
+    ``|x|, |y| <= half``), in no obstacle."""
+    if len(points) == 0:
+        return
+    if arena.shape == "square":
+        outside = np.abs(points) > arena.half
+        if outside.any():
+            i = int(np.nonzero(outside.any(axis=1))[0][0])
+            raise ConfigError(f"{key}[{i}]", f"{points[i].tolist()} is outside the arena",
+                              allowed=f"|x|, |y| <= {arena.half:g} (arena.side / 2)")
+    bad = np.nonzero(~floor.free(points, 0.0))[0]
+    if bad.size:
+        i = int(bad[0])
+        raise ConfigError(f"{key}[{i}]", f"{points[i].tolist()} is outside the arena or "
+                          "inside an obstacle",
+                          allowed=f"on the free floor ({_floor_text(arena)}), in no obstacle")
+
+
+def _check_poses(poses: np.ndarray, radius: float, half: float, r: int,
+                 arena: ArenaSpec | None = None, floor: Floor | None = None) -> None:
+    square = arena is None or arena.shape == "square"
     for i, (x, y, _) in enumerate(poses):
-        if abs(x) > half - radius or abs(y) > half - radius:
+        if square and (abs(x) > half - radius or abs(y) > half - radius):
             raise ConfigError(f"robots.rounds[{r}][{i}]", f"robot at ({x:g}, {y:g}) touches "
                               "or crosses a wall", allowed=f"|x|, |y| <= {half - radius:g}")
+    if floor is not None and len(poses):
+        bad = np.nonzero(~floor.free(poses[:, :2], radius))[0]
+        if bad.size:
+            i, (x, y) = int(bad[0]), poses[int(bad[0]), :2]
+            raise ConfigError(f"robots.rounds[{r}][{i}]", f"robot at ({x:g}, {y:g}) touches "
+                              "or crosses a wall or an obstacle",
+                              allowed=f"its body on the free floor "
+                                      f"({_floor_text(arena, radius)}), off every obstacle")
     gaps = np.hypot(*(poses[:, None, :2] - poses[None, :, :2]).transpose(2, 0, 1))
     gaps[np.diag_indices(len(poses))] = np.inf
     if (gaps < 2 * radius).any():

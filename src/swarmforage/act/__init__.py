@@ -17,7 +17,7 @@ import numba
 import numpy as np
 
 from .. import epuck
-from ..geometry import StaticScene, square_scene, static_scene
+from ..geometry import square_scene, static_fields, static_of, static_scene
 from ..accel import jit, jit_parallel, parallel_enabled
 from ..task.collection import collect
 from .contacts import (OVERLAP_TOLERANCE, PUSH_ITERATIONS, KinematicContacts, make_contacts,
@@ -68,8 +68,25 @@ class ActParams(NamedTuple):
     tolerance: float
     #: Push iterations of contact resolution (``contacts.PUSH_ITERATIONS``).
     iterations: int
-    #: The walls and obstacles robots stay out of (``geometry.static_scene``).
-    static: StaticScene
+    #: The walls and obstacles robots stay out of: ``geometry.static_scene``'s fields
+    #: (``geometry.static_fields``; ``geometry.static_of`` gives the scene back).
+    static_shape: int
+    static_half_x: float
+    static_half_y: float
+    static_radius: float
+    static_segments: np.ndarray
+    static_circles: np.ndarray
+    static_walls: int
+    static_boxes: np.ndarray
+    static_x0: float
+    static_y0: float
+    static_cell: float
+    static_nx: int
+    static_ny: int
+    static_start: np.ndarray
+    static_items: np.ndarray
+    static_margin: float
+    static_solid: bool
 
 
 @functools.lru_cache(maxsize=32)
@@ -88,7 +105,8 @@ def act_params(ph: PhysicsSpec, radius: float, half: float, collect_radius: floa
         collect2=float(collect_radius ** 2), max_wheel=float(epuck.MAX_WHEEL_SPEED),
         wheel_radius=float(epuck.WHEEL_RADIUS), wheel_distance=float(epuck.WHEEL_DISTANCE),
         tolerance=OVERLAP_TOLERANCE, iterations=PUSH_ITERATIONS,
-        static=square_scene(half) if arena is None else static_scene(arena, obstacles))
+        **static_fields(square_scene(half) if arena is None
+                        else static_scene(arena, obstacles)))
 
 
 @jit
@@ -124,7 +142,7 @@ def _act(b, poses, wheels, disks, collected_by, collected_step, command, step, p
             xy[i, 0], xy[i, 1] = x, y
             poses[b, i, 2] = th
         resolve(previous, xy, prm.radius, prm.half, prm.tolerance, prm.iterations, near,
-                push, stuck, prm.static)
+                push, stuck, static_of(prm))
         for i in range(n):
             poses[b, i, 0], poses[b, i, 1] = xy[i, 0], xy[i, 1]
     _collect_trial(b, disks, collected_by, collected_step, step, prm, newly, xy, near)

@@ -21,8 +21,8 @@ from typing import TYPE_CHECKING, NamedTuple
 import numpy as np
 
 from ..accel import jit
-from ..geometry import (CIRCLE, POLYGON, SQUARE, StaticScene, cell_range, nearest_on_segment,
-                        shape_count, square_scene, static_scene)
+from ..geometry import (CIRCLE, POLYGON, SQUARE, cell_range, nearest_on_segment, shape_count,
+                        square_scene, static_fields, static_of, static_scene)
 from ..neighbours import DENSE_LIMIT, maybe_grid, neighbours
 from ..rng import TrialRandom
 
@@ -61,8 +61,25 @@ class ProximityParams(NamedTuple):
     no_detection: float
     #: Whether detections get the noise array added (noise_std > 0 and a random source).
     noisy: bool
-    #: The arena's walls and the obstacles (``geometry.static_scene``).
-    static: StaticScene
+    #: The arena's walls and the obstacles: ``geometry.static_scene``'s fields
+    #: (``geometry.static_fields``; ``geometry.static_of`` gives the scene back).
+    static_shape: int
+    static_half_x: float
+    static_half_y: float
+    static_radius: float
+    static_segments: np.ndarray
+    static_circles: np.ndarray
+    static_walls: int
+    static_boxes: np.ndarray
+    static_x0: float
+    static_y0: float
+    static_cell: float
+    static_nx: int
+    static_ny: int
+    static_start: np.ndarray
+    static_items: np.ndarray
+    static_margin: float
+    static_solid: bool
 
 
 def sensor_angles(spec: ProximitySpec) -> np.ndarray:
@@ -84,8 +101,8 @@ def proximity_params(spec: ProximitySpec, arena_half: float, robot_radius: float
         half_open=float(np.deg2rad(spec.opening_deg) / 2.0), arena_half=float(arena_half),
         radius=float(robot_radius), reach=float(wall_reach + robot_radius),
         no_detection=float(spec.no_detection), noisy=bool(spec.noise_std > 0),
-        static=(square_scene(arena_half) if arena is None
-                else static_scene(arena, tuple(obstacles))))
+        **static_fields(square_scene(arena_half) if arena is None
+                        else static_scene(arena, tuple(obstacles))))
 
 
 def sensor_noise(spec: ProximitySpec, rng: TrialRandom, step: int, robots: int
@@ -268,7 +285,7 @@ def read_robot(b, i, poses, prm, noise, out, near, xy, grid, trig):
     wall_reach = ring + rng
     cos_half = math.cos(half_open)
     x, y, th = poses[b, i, 0], poses[b, i, 1], poses[b, i, 2]
-    static = prm.static
+    static = static_of(prm)
     shape = static.shape
     hx, hy = (half, half) if shape == SQUARE else (static.half_x, static.half_y)
     if shape == CIRCLE:
