@@ -26,8 +26,8 @@ def read(pose, arena=ArenaSpec(), obstacles=()):
 
 def test_a_box_face_straight_ahead_reads_its_distance_on_both_front_sensors():
     box = ObstacleSpec(kind="box", centre=(0.5, 0.0), size=(0.2, 0.2))
-    out = read((0.3, 0.0, 0.0), obstacles=(box,))
-    expected = 0.4 - (0.3 + RING * math.cos(math.radians(15.0)))  # the cones hold 0 deg
+    out = read((0.34, 0.0, 0.0), obstacles=(box,))
+    expected = 0.4 - (0.34 + RING * math.cos(math.radians(15.0)))  # the cones hold 0 deg
     np.testing.assert_allclose(out[2:4], expected, rtol=0, atol=1e-12)
     assert (out[[0, 1, 4, 5, 6, 7]] == NOTHING).all()
 
