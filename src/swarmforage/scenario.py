@@ -327,7 +327,9 @@ class Scenario:
             self._check_room("disks.count", self.disks.n,
                              room(2 * radius, radius, self.arena, self.obstacles),
                              f"disks of radius {radius:g} m, covering")
-        _check_points(self.disk_positions(), "disks.positions", self.arena, floor)
+        disks = self.disk_positions()  # a random layout is drawn (and may fail) here
+        if self.disks.positions is not None:
+            _check_points(disks, "disks.positions", self.arena, floor)
         if self.robots.rounds is not None:
             for r in range(self.robots.n_rounds):
                 _check_poses(self.initial_poses(r), self.robots.radius, half, r,
