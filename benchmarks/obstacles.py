@@ -2,7 +2,7 @@
 
 Runs the paper's 5-robot scene (round 1, a batch of 40 trials, the compiled run kernel)
 with 0, 10 and 100 boxes (10 x 10 cm, random free positions and angles away from the
-robots' starts) and prints the wall-clock time per step and per robot-step, and the cost
+robots' starts and the disks) and prints the wall-clock time per step and per robot-step, and the cost
 per obstacle against the bare arena. Numbers, not assertions: the machine may be shared.
 """
 
@@ -21,9 +21,11 @@ COUNTS = (0, 10, 100)
 
 
 def with_boxes(scenario, count: int, seed: int = 0):
-    """``scenario`` with ``count`` boxes at least 15 cm from every robot's start pose."""
+    """``scenario`` with ``count`` boxes at least 15 cm from every robot's start pose and
+    every disk."""
     starts = np.concatenate([scenario.initial_poses(r)[:, :2]
-                             for r in range(scenario.robots.n_rounds)])
+                             for r in range(scenario.robots.n_rounds)]
+                            + [scenario.disk_positions()])
     floor = Floor(scenario.arena)
     rng = np.random.default_rng(seed)
     boxes: list[ObstacleSpec] = []
