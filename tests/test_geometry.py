@@ -7,8 +7,14 @@ import numpy as np
 import pytest
 
 from swarmforage.arena import ArenaSpec, ObstacleSpec, RegionSpec
-from swarmforage.geometry import (CIRCLE, POLYGON, crossing_edges, inside_arena, is_free,
-                                  static_scene)
+from swarmforage.geometry import (
+    CIRCLE,
+    POLYGON,
+    crossing_edges,
+    inside_arena,
+    is_free,
+    static_scene,
+)
 from swarmforage.layout import Floor, random_disks, random_poses, room
 
 L_SHAPE = ArenaSpec(shape="polygon", vertices=((-1.0, -1.0), (1.0, -1.0), (1.0, 0.0),
@@ -172,8 +178,9 @@ def test_geometry_config_errors_exit_2_naming_the_key_and_write_nothing(case, tm
 
 
 def test_a_valid_scene_with_obstacles_and_regions_loads():
-    from swarmforage.scenario import scenario_from_dict
     import tomllib
+
+    from swarmforage.scenario import scenario_from_dict
     text = _toml(extra=BOX_AT.format(-0.5, -0.5)
                  + '[[regions]]\nname = "home"\ncentre = [0.5, -0.5]\nradius = 0.3\n')
     sc = scenario_from_dict(tomllib.loads(text))

@@ -18,7 +18,10 @@ RING = SPEC.ring_radius
 NOTHING = SPEC.no_detection
 
 
-def read(pose, arena=ArenaSpec(), obstacles=()):
+PAPER = ArenaSpec()
+
+
+def read(pose, arena=PAPER, obstacles=()):
     """The 8 readings of one robot at ``pose`` (x, y, heading [rad])."""
     poses = np.asarray([[pose]], dtype=float)
     return read_proximity(poses, SPEC, arena.half, R, arena=arena, obstacles=obstacles)[0, 0]
