@@ -172,7 +172,7 @@ def test_initial_poses_draws_the_robots_where_the_scenario_puts_them(results):
     assert [ax.get_title() for ax in panels] == [f"round {r}" for r in range(1, 5)]
     for r, ax in enumerate(panels, start=1):
         robots = [p.center for p in ax.patches if isinstance(p, Circle)]
-        np.testing.assert_allclose(robots, sc.initial_poses(r - 1)[:, :2])
+        np.testing.assert_allclose(robots, sc.robot_poses(r)[:, :2])
         disks = [c for c in ax.collections if isinstance(c, PatchCollection)]
         assert len(disks) == 1 and len(disks[0].get_paths()) == 40
         assert ax.get_xlabel() == "x [m]" and ax.get_aspect() == 1.0

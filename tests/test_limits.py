@@ -47,7 +47,7 @@ def invoke(*args):
 def test_too_many_random_disks_are_refused_naming_the_most_that_fit(count):
     err = _refused("disks.count", disks={"positions": None, "count": count})
     assert "2.95 m arena" in str(err) and "at most 443 disks" in str(err)
-    scenario_from_dict(_patched(disks={"positions": None, "count": 443})).disk_positions()
+    scenario_from_dict(_patched(disks={"positions": None, "count": 443})).item_positions()
 
 
 def test_a_random_robot_layout_is_refused_at_once_unless_it_surely_places():
@@ -55,7 +55,7 @@ def test_a_random_robot_layout_is_refused_at_once_unless_it_surely_places():
     err = _refused("robots.count", robots={"count": 800, "rounds": None})
     assert "at most 623 robots" in str(err)
     sc = scenario_from_dict(_patched(robots={"count": 623, "rounds": None}))
-    assert sc.initial_poses(0).shape == (623, 3)
+    assert sc.robot_poses(0 + 1).shape == (623, 3)
 
 
 def test_more_listed_disks_than_the_count_cap_are_refused():

@@ -19,8 +19,8 @@ def test_builtins_load_and_match_the_paper():
     assert s1.robots.n_rounds == s2.robots.n_rounds == 4
     assert s1.run.duration == 60.0 and s2.run.duration == 120.0
     # the two scenes differ in exactly one disk (reference notes)
-    assert (np.abs(s1.disk_positions() - s2.disk_positions()).sum(axis=1) > 0).sum() == 1
-    assert s2.initial_poses(0)[0].tolist() == pytest.approx([-1.16, 1.16, np.deg2rad(-49.8)])
+    assert (np.abs(s1.item_positions() - s2.item_positions()).sum(axis=1) > 0).sum() == 1
+    assert s2.robot_poses(0 + 1)[0].tolist() == pytest.approx([-1.16, 1.16, np.deg2rad(-49.8)])
 
 
 def test_round_trip_through_mapping():
@@ -69,13 +69,13 @@ def test_overlapping_robots_and_walls_and_disks_outside():
 def test_random_layouts_are_seeded_and_valid():
     s = scenario_from_dict({"name": "t", "robots": {"count": 20, "seed": 3},
                             "disks": {"count": 100, "seed": 4}})
-    a, b = s.initial_poses(0), s.initial_poses(0)
-    assert np.array_equal(a, b) and not np.array_equal(a, s.initial_poses(1))
+    a, b = s.robot_poses(0 + 1), s.robot_poses(0 + 1)
+    assert np.array_equal(a, b) and not np.array_equal(a, s.robot_poses(1 + 1))
     d = np.hypot(*(a[:, None, :2] - a[None, :, :2]).transpose(2, 0, 1))
     d[np.diag_indices(20)] = np.inf
     assert d.min() >= 2 * s.robots.radius
     assert np.all(np.abs(a[:, :2]) <= s.arena.half - s.robots.radius)
-    assert s.disk_positions().shape == (100, 2)
+    assert s.item_positions().shape == (100, 2)
 
 
 def test_describe_documents_every_key():

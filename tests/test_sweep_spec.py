@@ -75,7 +75,7 @@ disks.count = [10]
         sc = cell.scenario
         assert sc.robots.rounds is None and sc.disks.positions is None
         assert sc.round_numbers == (1, 2, 3, 4)  # robots.random_rounds of the random layout
-        assert sc.initial_poses(0).shape == (sc.robots.count, 3)
+        assert sc.robot_poses(0 + 1).shape == (sc.robots.count, 3)
     with_rounds = load_sweep(write_sweep(tmp_path, """\
 base = "paper-1robot"
 [set]

@@ -10,7 +10,8 @@ from .engine import Simulation
 from .results import BatchResult
 from .scenario import Scenario
 
-_ARRAYS = ("counts", "collected_by", "collected_step", "final_poses", "final_state")
+_ARRAYS = ("counts", "collected_by", "collected_step", "final_poses", "final_state",
+           "delivered", "disks_xy")
 
 
 def same_results(a: BatchResult, b: BatchResult) -> list[str]:

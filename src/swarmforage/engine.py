@@ -20,7 +20,7 @@ from .act import make_contacts
 from .controllers import Action, ControllerContext, Observation, build_controller
 from .errors import ControllerError
 from .recording import Recorder, RecordSpec, scene_meta
-from .results import BatchResult
+from .results import BatchResult, ItemEvents
 from .rng import TrialRandom, trial_seeds
 from .scenario import Scenario
 from .sense.camera import make_camera
@@ -33,13 +33,13 @@ _CONTROLLER_STREAMS = 0xC0_17_00
 
 
 class CountSeries:
-    """The ``(B, T + 1)`` collected-count series of a batch, in one array that grows by
-    doubling (or is reserved whole by :meth:`Simulation.run`): 2 bytes a trial and step,
-    where a list of per-step arrays costs a hundred bytes of Python object a step. int16,
-    or int32 when there are more disks than int16 counts (whose counts would wrap)."""
+    """A ``(B, T + 1)`` count series of a batch (collected, delivered), in one array that
+    grows by doubling (or is reserved whole by :meth:`Simulation.run`): 2 bytes a trial and
+    step, where a list of per-step arrays costs a hundred bytes of Python object a step.
+    int16, or int32 when the count can pass ``most`` and int16's range (it would wrap)."""
 
-    def __init__(self, first: np.ndarray, disks: int) -> None:
-        self.dtype = np.int16 if disks <= np.iinfo(np.int16).max else np.int32
+    def __init__(self, first: np.ndarray, most: int) -> None:
+        self.dtype = np.int16 if most <= np.iinfo(np.int16).max else np.int32
         self._data = np.empty((first.shape[0], 1), self.dtype)
         self._data[:, 0] = first
         self._size = 1
@@ -105,7 +105,7 @@ class Simulation:
             self.trial_ids = (np.arange(self.seeds.size) if trial_ids is None
                               else np.asarray(trial_ids))
         sc, batch = self.scenario, self.seeds.size
-        self.state: WorldState = initial_state(sc, self.round_number, batch)
+        self.state: WorldState = initial_state(sc, self.round_number, batch, self.seeds)
         self.contacts = make_contacts(sc.physics, self.state.poses, sc.robots.radius,
                                       sc.arena.half)
         self.rng = TrialRandom(self.seeds.astype(np.uint64))
@@ -116,12 +116,19 @@ class Simulation:
                                     no_detection=sc.proximity.no_detection, camera=sc.camera)
         self.controller = (self._controller_factory(context) if self._controller_factory
                            else build_controller(sc.controller, context))
-        self.counts = CountSeries(self.state.collected_count, self.state.disks_xy.shape[1])
+        # a respawned item counts again: no bound but int32's
+        most = (np.iinfo(np.int32).max if any(g.respawn_delay is not None
+                                              for g in sc.item_groups)
+                else self.state.disks_xy.shape[1])
+        #: Touch collections and deliveries so far, on the counts grid.
+        self.counts = CountSeries(self.state.collected_count, most)
+        self.delivered = CountSeries(self.state.delivered_count, most)
         self.recorder = (Recorder(self.record_spec, batch) if self.record_spec is not None
                          else None)
         self._stepper = Stepper(self)
+        world = self.world
         self._readings = sense.allocate(batch, n, self._stepper.proximity.angles.size,
-                                        sc.camera.max_blobs, self.world.wheels)
+                                        sc.camera.max_blobs, world.wheels, world.carrying)
         return self.sense()
 
     def _seeds(self, seed) -> np.ndarray:
@@ -152,10 +159,11 @@ class Simulation:
     @property
     def readings(self) -> sense.Readings:
         """The observation record of the current state (the stages' own arrays)."""
-        wheels = self.state.wheels
-        if self._readings.observation.wheels is not wheels:  # the state was replaced
+        s, obs = self.state, self._readings.observation
+        if obs.wheels is not s.wheels or obs.carrying is not s.carrying:  # state replaced
+            world = self.world
             self._readings = self._readings._replace(
-                observation=self._readings.observation._replace(wheels=self.world.wheels))
+                observation=obs._replace(wheels=world.wheels, carrying=world.carrying))
         return self._readings
 
     @property
@@ -172,7 +180,7 @@ class Simulation:
     def act(self, command: np.ndarray) -> np.ndarray:
         """Only the act stage: drive the wheels for one step (commands clamped to the
         e-puck's +-6.24 rad/s), without recording, counting or sensing; returns ``(B, D)``
-        the robot collecting each disk this step (-1 for none)."""
+        the robot collecting or picking up each item this step (-1 for none)."""
         return self._stepper.act(command)
 
     def step(self, action: np.ndarray | Action | None = None) -> Observation:
@@ -228,6 +236,7 @@ class Simulation:
         duration = self.scenario.run.duration if duration is None else duration
         steps = int(round(duration / self.dt)) - self.state.step
         self.counts.reserve(self.state.step + 1 + max(steps, 0))
+        self.delivered.reserve(self.state.step + 1 + max(steps, 0))
         if steps > 0 and self._compiled_run() and self.timer is None:
             self._stepper.advance(steps, progress)
             steps = 0
@@ -255,7 +264,10 @@ class Simulation:
             disks_xy=s.disks_xy.copy(), collected_by=s.collected_by.copy(),
             collected_step=s.collected_step.copy(), final_poses=s.poses.copy(),
             final_state=s.controller_state.copy(),
-            state_names=tuple(self.controller.state_names), recording=recording)
+            state_names=tuple(self.controller.state_names), recording=recording,
+            delivered=self.delivered.array(), item_group=self._stepper.items.group.copy(),
+            events=ItemEvents.of(self._stepper.event_table(), self._stepper.items.group),
+            group_names=tuple(g.name for g in self.scenario.item_groups))
 
 
 def simulate(scenario: Scenario, round_number: int = 1,

@@ -243,7 +243,7 @@ def per_round(trials: pd.DataFrame, scenario: Scenario, metric: str) -> Figure:
 def disks_under_start(scenario: Scenario, round_index: int) -> np.ndarray:
     """``(K, 2)`` centres of the disks a start pose of round ``round_index`` (0-based)
     overlaps: a property of the scene and the poses, worth seeing (docs/model.md)."""
-    disks, poses = scenario.disk_positions(), scenario.initial_poses(round_index)
+    disks, poses = scenario.item_positions(), scenario.robot_poses(round_index + 1)
     gap = np.hypot(*(disks[:, None, :] - poses[None, :, :2]).transpose(2, 0, 1))
     return disks[(gap < scenario.robots.radius + scenario.disks.radius).any(axis=1)]
 
@@ -258,7 +258,7 @@ def initial_poses(scenario: Scenario) -> Figure:
     fig = Figure(figsize=(4.2 * cols, 4.3 * rows + 0.4), layout="constrained")
     axes = fig.subplots(rows, cols, squeeze=False)
     half, wall = scenario.arena.half, scenario.arena.wall_thickness
-    disks = scenario.disk_positions()
+    disks = scenario.item_positions()
     arrow = 0.2 * half
     ringed = False
     for ax in axes.flat[len(rounds):]:
@@ -273,7 +273,7 @@ def initial_poses(scenario: Scenario) -> Figure:
         ringed = ringed or len(under) > 0
         ax.scatter(under[:, 0], under[:, 1], s=150, facecolors="none", edgecolors=_UNDER,
                    lw=1.3, zorder=2)
-        poses = scenario.initial_poses(r - 1)
+        poses = scenario.robot_poses(r)
         for i, (x, y, heading) in enumerate(poses):
             ax.add_patch(Circle((x, y), scenario.robots.radius, facecolor=_ROBOT,
                                 edgecolor="black", lw=0.8, zorder=3))

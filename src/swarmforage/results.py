@@ -14,15 +14,49 @@ from .recording import Recording
 
 
 @dataclass
+class ItemEvents:
+    """Every item event of a batch, ``(E,)`` arrays sorted by trial, each trial's in the
+    order they happened: ``trial`` (index into the batch), ``item``, ``group`` (its item
+    group), ``robot`` (-1 for a respawn), ``step`` (the step during which it happened: it
+    shows in the state at ``(step + 1) * dt``), ``kind`` (``task.items.EVENT_KINDS``: 1
+    collected, 2 picked up, 3 delivered, 4 respawned)."""
+
+    trial: np.ndarray
+    item: np.ndarray
+    group: np.ndarray
+    robot: np.ndarray
+    step: np.ndarray
+    kind: np.ndarray
+
+    @classmethod
+    def of(cls, table: np.ndarray, item_group: np.ndarray) -> "ItemEvents":
+        """From an ``(E, 5)`` table of trial, item, robot, step, kind (``step.Stepper``)."""
+        table = np.asarray(table, np.int64).reshape(-1, 5)
+        item = table[:, 1].astype(np.int32)
+        return cls(trial=table[:, 0].astype(np.int32), item=item,
+                   group=np.asarray(item_group, np.int32)[item],
+                   robot=table[:, 2].astype(np.int32), step=table[:, 3].astype(np.int32),
+                   kind=table[:, 4].astype(np.int8))
+
+    @classmethod
+    def empty(cls) -> "ItemEvents":
+        return cls.of(np.zeros((0, 5), np.int64), np.zeros(0, np.int32))
+
+
+@dataclass
 class BatchResult:
     """What a batch of ``B`` trials of one scenario round produced.
 
     - ``seeds``: ``(B,)`` trial seeds; ``trial_ids``: ``(B,)`` trial numbers within the round
-    - ``counts``: ``(B, T + 1)`` disks collected by time ``k * dt`` (k = 0 .. T)
-    - ``collected_by`` / ``collected_step``: ``(B, D)`` robot and step of each collection
-      (-1 if never); the disk turned red at time ``(collected_step + 1) * dt``
+    - ``counts``: ``(B, T + 1)`` touch collections by time ``k * dt`` (k = 0 .. T), the
+      paper's collected-disk series (an item that respawns counts each time)
+    - ``collected_by`` / ``collected_step``: ``(B, D)`` robot and step of each touch item's
+      (last) collection (-1 if never); the disk turned red at ``(collected_step + 1) * dt``
     - ``final_poses``: ``(B, N, 3)``; ``final_state``: ``(B, N)`` controller state at the end
     - ``state_names``: the controller's state labels
+    - ``delivered``: ``(B, T + 1)`` items delivered in a nest by time ``k * dt``
+    - ``events``: every collection, pick-up, delivery and respawn (:class:`ItemEvents`)
+    - ``item_group``: ``(D,)`` each item's group; ``group_names``: the groups' names
     """
 
     scenario: str
@@ -38,6 +72,22 @@ class BatchResult:
     final_state: np.ndarray
     state_names: tuple[str, ...]
     recording: Recording | None = None
+    delivered: np.ndarray | None = None
+    events: ItemEvents | None = None
+    item_group: np.ndarray | None = None
+    group_names: tuple[str, ...] = ("disks",)
+
+    def __post_init__(self) -> None:
+        """Results without items beyond touch: no deliveries, the events of ``collected_by``."""
+        if self.delivered is None:
+            self.delivered = np.zeros_like(self.counts)
+        if self.item_group is None:
+            self.item_group = np.zeros(self.collected_by.shape[1], np.int32)
+        if self.events is None:
+            b, d = np.nonzero(self.collected_by >= 0)
+            table = np.column_stack([b, d, self.collected_by[b, d], self.collected_step[b, d],
+                                     np.ones_like(b)])
+            self.events = ItemEvents.of(table, self.item_group)
 
     @property
     def times(self) -> np.ndarray:
@@ -50,13 +100,19 @@ class BatchResult:
         return self.counts[:, k]
 
     def events_frame(self):
-        """One row per collection: trial, seed, disk, robot, time [s]."""
+        """One row per item event, trial by trial in the order they happened: scenario,
+        round, trial, seed, item, group (its name), robot (-1 for a respawn), time [s] (when
+        it shows: the end of the step), kind (collected, picked up, delivered, respawned)."""
         import pandas as pd
-        b, d = np.nonzero(self.collected_by >= 0)
+        from .task.items import EVENT_KINDS
+        e = self.events
+        names = np.asarray(self.group_names, dtype=object)
+        kinds = np.array([EVENT_KINDS[k] for k in e.kind.tolist()], dtype=object)
         return pd.DataFrame({
             "scenario": self.scenario, "round": self.round_number,
-            "trial": self.trial_ids[b], "seed": self.seeds[b], "disk": d,
-            "robot": self.collected_by[b, d], "time": (self.collected_step[b, d] + 1) * self.dt,
+            "trial": self.trial_ids[e.trial], "seed": self.seeds[e.trial],
+            "item": e.item, "group": names[e.group], "robot": e.robot,
+            "time": (e.step + 1) * self.dt, "kind": pd.Series(kinds, dtype=object),
         })
 
     def save(self, path: Path) -> Path:
@@ -64,8 +120,10 @@ class BatchResult:
         atomically: the raw result kept when its metrics could not be computed."""
         arrays = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
                   if isinstance(getattr(self, f.name), np.ndarray)}
+        arrays.update({f"events_{f.name}": getattr(self.events, f.name)
+                       for f in dataclasses.fields(ItemEvents)})
         meta = {"scenario": self.scenario, "round_number": self.round_number, "dt": self.dt,
-                "state_names": list(self.state_names)}
+                "state_names": list(self.state_names), "group_names": list(self.group_names)}
         return write_atomic(path, lambda tmp: np.savez_compressed(
             tmp, meta=np.array(json.dumps(meta)), **arrays), ".npz")
 

@@ -19,6 +19,16 @@ _M1 = np.uint64(0xBF58476D1CE4E5B9)
 _M2 = np.uint64(0x94D049BB133111EB)
 _INDEX_BITS = 24  # up to 16.7 M draws per stream and step
 
+#: The world's streams (``Simulation.rng``; controllers draw from their own keys). 1 is
+#: the proximity noise (``sense.proximity.NOISE_STREAM``); 2 the respawn positions of
+#: items (``task.items``: draws ``2 (d * RESPAWN_TRIES + t)`` and the next, x and y of
+#: item ``d``'s try ``t``, at the step of the respawn).
+RESPAWN_STREAM = 2
+#: ``numpy.random.SeedSequence`` spawn keys of the layouts drawn per trial from the trial's
+#: seed (``scenario.Scenario.item_positions``, ``robot_poses``): item group ``g`` uses
+#: ``(ITEM_LAYOUT_KEY, g)``, the robots ``(ROBOT_LAYOUT_KEY,)``.
+ITEM_LAYOUT_KEY, ROBOT_LAYOUT_KEY = 0x17E5, 0x20B1
+
 
 def _mix(z: np.ndarray) -> np.ndarray:
     """SplitMix64's finaliser (Steele, Lea & Flood 2014): a bijective avalanche on uint64."""

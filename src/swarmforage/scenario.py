@@ -318,7 +318,7 @@ class Scenario:
             self._check_room("disks.count", self.disks.n,
                              disk_room(self.disks.radius, half),
                              f"disks of radius {self.disks.radius:g} m, covering")
-        disks = self.disk_positions()
+        disks = self.item_positions(1, trial_seed=0)
         outside = np.abs(disks) > half
         if outside.any():
             i = int(np.nonzero(outside.any(axis=1))[0][0])
@@ -326,7 +326,7 @@ class Scenario:
                               "arena", allowed=f"|x|, |y| <= {half:g} (arena.side / 2)")
         if self.robots.rounds is not None:
             for r in range(self.robots.n_rounds):
-                _check_poses(self.initial_poses(r), self.robots.radius, half, r)
+                _check_poses(self.robot_poses(r + 1), self.robots.radius, half, r)
         else:
             self._check_room("robots.count", self.robots.count,
                              robot_room(self.robots.radius, half),
@@ -352,20 +352,89 @@ class Scenario:
         """The item groups: ``items``, or the one group ``disks`` describes."""
         return self.items or (self.disks,)
 
-    def disk_positions(self) -> np.ndarray:
-        """``(D, 2)`` disk centres [m]; a random layout is drawn from ``disks.seed``."""
-        if self.disks.positions is not None:
-            return np.asarray(self.disks.positions, dtype=np.float64).reshape(-1, 2)
-        return random_disks(self.disks.n, self.disks.radius, self.arena.half,
-                            self.disks.seed)
+    @property
+    def item_count(self) -> int:
+        """Number of items of every group."""
+        return sum(g.n for g in self.item_groups)
 
-    def initial_poses(self, round_index: int) -> np.ndarray:
-        """``(N, 3)`` initial poses of round ``round_index`` (0-based): x, y [m], heading [rad]."""
-        if self.robots.rounds is not None:
-            poses = np.asarray(self.robots.rounds[round_index], dtype=np.float64).reshape(-1, 3)
+    @property
+    def layouts_per_trial(self) -> bool:
+        """Whether a layout is drawn per trial (items or robots with layout 'trial')."""
+        robots = self.robots.rounds is None and self.robots.layout == "trial"
+        return robots or any(g.layout == "trial" and g.positions is None
+                             for g in self.item_groups)
+
+    def _plain_floor(self) -> bool:
+        """The paper's world: a square arena, nothing on the floor but items and robots
+        (its layouts keep their draws: ``layout.random_disks``, ``random_poses``)."""
+        return self.arena.shape == "square" and not self.obstacles and not self.regions
+
+    def _layout_rng(self, layout: str, seed: int, key: tuple[int, ...],
+                    round_number: int, trial_seed: int | None) -> np.random.Generator:
+        """The generator of one random layout: fixed from ``seed`` and ``key``; round also
+        from the round; trial from the trial's seed and the key (``rng.*_LAYOUT_KEY``)."""
+        if layout == "trial":
+            if trial_seed is None:
+                raise ValueError(f"{self.name}: a layout drawn per trial needs the trial seed")
+            return np.random.default_rng(np.random.SeedSequence(trial_seed, spawn_key=key))
+        extra = (round_number - 1,) if layout == "round" else ()
+        return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=key + extra))
+
+    def item_positions(self, round_number: int = 1, trial_seed: int | None = None
+                       ) -> np.ndarray:
+        """``(D, 2)`` item centres [m] of every group in order, for round ``round_number``
+        (1-based) and, for groups drawn per trial, the trial seed ``trial_seed``.
+
+        Listed positions are kept; random groups are drawn fixed groups first, then round,
+        then trial ones, each avoiding the items placed before and every nest, so a fixed
+        group is the same in every trial. The paper's one fixed group on a plain floor keeps
+        its draw (``layout.random_disks`` from ``disks.seed``)."""
+        from .layout import Floor
+        from .rng import ITEM_LAYOUT_KEY
+        groups, radius = self.item_groups, self.disks.radius
+        one = len(groups) == 1 and groups[0].layout == "fixed"
+        if one and groups[0].positions is None and self._plain_floor():
+            return random_disks(groups[0].n, radius, self.arena.half, groups[0].seed)
+        floor = Floor(self.arena, self.obstacles, self.regions)
+        avoid: tuple = tuple(r for r in self.regions if r.nest)
+        out: list[np.ndarray] = [np.zeros((0, 2))] * len(groups)
+        for g in sorted(range(len(groups)), key=lambda g: LAYOUTS.index(groups[g].layout)):
+            group = groups[g]
+            if group.positions is not None:
+                xy = np.asarray(group.positions, dtype=np.float64).reshape(-1, 2)
+            else:
+                key = (ITEM_LAYOUT_KEY, g) if group.layout == "trial" else (0xD15C, g)
+                rng = self._layout_rng(group.layout, group.seed, key, round_number,
+                                       trial_seed)
+                xy = floor.sample(group.n, radius, 2 * radius, rng,
+                                  f"items[{g}].count" if self.items else "disks.count",
+                                  avoid=avoid)
+            out[g] = xy
+            avoid += (_Discs(xy, radius),)
+        return np.concatenate(out).reshape(-1, 2)
+
+    def robot_poses(self, round_number: int = 1, trial_seed: int | None = None
+                    ) -> np.ndarray:
+        """``(N, 3)`` initial poses x, y [m], heading [rad] of round ``round_number``
+        (1-based; ``trial_seed``: the trial's, for layout 'trial'): listed rounds, or a
+        random non-overlapping layout inside ``robots.start_region`` if given (the paper's
+        per-round layout on a plain floor keeps its draw, ``layout.random_poses``)."""
+        from .layout import Floor
+        from .rng import ROBOT_LAYOUT_KEY
+        rb = self.robots
+        if rb.rounds is not None:
+            poses = np.asarray(rb.rounds[round_number - 1], dtype=np.float64).reshape(-1, 3)
             return np.column_stack([poses[:, :2], np.deg2rad(poses[:, 2])])
-        return random_poses(self.robots.count, self.robots.radius, self.arena.half,
-                            self.robots.seed, round_index)
+        if rb.layout == "round" and rb.start_region is None and self._plain_floor():
+            return random_poses(rb.count, rb.radius, self.arena.half, rb.seed,
+                                round_number - 1)
+        key = (ROBOT_LAYOUT_KEY,) if rb.layout == "trial" else (0x20B0,)
+        rng = self._layout_rng(rb.layout, rb.seed, key, round_number, trial_seed)
+        floor = Floor(self.arena, self.obstacles, self.regions)
+        inside = floor.region(rb.start_region) if rb.start_region is not None else None
+        xy = floor.sample(rb.count, rb.radius + ROBOT_GAP, 2 * rb.radius + ROBOT_GAP, rng,
+                          "robots.count", inside=inside)
+        return np.column_stack([xy, rng.uniform(-np.pi, np.pi, size=rb.count)])
 
     @property
     def seed_name(self) -> str:
@@ -385,6 +454,20 @@ class Scenario:
 
     def to_dict(self) -> dict:
         return to_mapping(self)
+
+
+class _Discs:
+    """Items already placed, as ``layout.Floor.sample``'s ``avoid`` takes regions: a point
+    is inside when a disc of ``-margin`` there overlaps one of them."""
+
+    def __init__(self, xy: np.ndarray, radius: float) -> None:
+        self.xy, self.radius = xy, radius
+
+    def contains(self, x: float, y: float, margin: float = 0.0) -> bool:
+        if not len(self.xy):
+            return False
+        return bool((np.hypot(self.xy[:, 0] - x, self.xy[:, 1] - y)
+                     < self.radius - margin).any())
 
 
 def parse_rounds(text: str, n_rounds: int, option: str = "--rounds") -> tuple[int, ...]:

@@ -32,6 +32,7 @@ from .controllers.compiled import CompiledController, decide, specialised
 from .recording import record_block, record_trial, recorded_frames
 from .sense import proximity
 from .sense.camera.fast import driver as camera
+from .task.items import MAX_EVENTS, event_bound, item_params
 
 #: Steps per compiled call: progress is reported between calls; each call is one parallel
 #: region (10 s of simulated time at dt = 50 ms).
@@ -50,24 +51,26 @@ def decide_trial(b, step, dt, ctl, obs, memory, keys, command, state):
 
 
 @jit_inline
-def conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm, newly,
-                   record, counts):
+def conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm, items,
+                   wkeys, events, evcount, newly, record, counts):
     """The rest of trial ``b``'s step once every robot has decided: record, act (motors,
-    motion, contacts, collection), count the disks collected into ``counts[b, k]``."""
+    motion, contacts, items), count: touch collections so far into ``counts[0, b, k]``,
+    deliveries into ``counts[1, b, k]``."""
     record_trial(b, step, record, world, obs, blob_floats, state)
-    act_trial(b, world, command, step, act_prm, newly)
-    total = 0
-    for d in range(world.collected_by.shape[1]):
-        total += world.collected_by[b, d] >= 0
-    counts[b, k] = total
+    act_trial(b, world, command, step, act_prm, items, wkeys, newly, events, evcount)
+    counts[0, b, k] = world.tally[b, 0]
+    counts[1, b, k] = world.tally[b, 1]
 
 
 @jit
 def run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
-              memory, keys, state, command, act_prm, newly, collected, record, counts):
+              memory, keys, state, command, act_prm, items, wkeys, events, evcount, newly,
+              collected, record, counts):
     """Steps ``first .. first + steps - 1`` of trial ``b``. Every array is the whole
     batch's; the trial reads and writes its own rows. ``noise[k]``: the sensor noise of
-    the state sensed after step ``first + k``."""
+    the state sensed after step ``first + k``; ``keys``: the controllers' stream keys,
+    ``wkeys`` the world's (respawns); ``events[b, :evcount[b]]``: the trial's item
+    events of the call (``task.items``)."""
     robots, n_disks = world.poses.shape[1], world.disks_xy.shape[1]
     near = np.empty(max(robots, 1), np.int64)
     bufs, rows = camera.new_scratch(cam, n_disks, robots)
@@ -76,36 +79,38 @@ def run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam, ct
     for k in range(steps):
         step = first + k
         decide_trial(b, step, dt, ctl, obs, memory, keys, command, state)
-        conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm, newly,
-                       record, counts)
+        conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm, items,
+                       wkeys, events, evcount, newly, record, counts)
         bufs, grids = sense.sense_trial(b, world, obs, blob_floats, prox, noise[k], cam,
                                         collected, near, bufs, rows, grids, steady)
 
 
 @jit
 def run_serial(first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
-               memory, keys, state, command, act_prm, newly, collected, record, counts):
+               memory, keys, state, command, act_prm, items, wkeys, events, evcount, newly,
+               collected, record, counts):
     """:func:`run_trial` for every trial, one after the other."""
     for b in range(world.poses.shape[0]):
         run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam,
-                  ctl, memory, keys, state, command, act_prm, newly, collected, record,
-                  counts)
+                  ctl, memory, keys, state, command, act_prm, items, wkeys, events, evcount,
+                  newly, collected, record, counts)
 
 
 @jit_parallel
 def run_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
-                 memory, keys, state, command, act_prm, newly, collected, record, counts):
+                 memory, keys, state, command, act_prm, items, wkeys, events, evcount, newly,
+               collected, record, counts):
     """:func:`run_trial` for every trial, trials spread over numba's threads."""
     for b in numba.prange(world.poses.shape[0]):
         run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam,
-                  ctl, memory, keys, state, command, act_prm, newly, collected, record,
-                  counts)
+                  ctl, memory, keys, state, command, act_prm, items, wkeys, events, evcount,
+                  newly, collected, record, counts)
 
 
 @jit_parallel
 def run_robots_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, cam,
-                        ctl, memory, keys, state, command, act_prm, newly, collected, record,
-                        counts, chunks):
+                        ctl, memory, keys, state, command, act_prm, items, wkeys, events,
+                        evcount, newly, collected, record, counts, chunks):
     """:func:`run_trial`'s steps for a batch of few, large trials: each robot's sensing and
     its next decision, in ``chunks`` shares, spread over numba's threads (they read the
     state only and write the robot's own rows), the act stage on one (contacts couple the
@@ -124,7 +129,7 @@ def run_robots_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, 
         step = first + k
         for b in range(batch):
             conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm,
-                           newly, record, counts)
+                           items, wkeys, events, evcount, newly, record, counts)
             sense.collected_of(b, world.collected_by, collected)
             xy, grid = proximity.trial_grid(b, poses, prox)
             p, d_, c, out, grids, normals = camera.trial_views(b, poses, disks, collected,
@@ -202,6 +207,33 @@ class Stepper:
                                                     sc.robots.radius)
         self.act_prm = act_params(sc.physics, sc.robots.radius, sc.arena.half,
                                   sc.disks.collect_radius)
+        self.items = item_params(sc)
+        #: The item events drained so far, ``(E, 5)`` int64 blocks: trial (batch index),
+        #: item, robot, step, kind (``task.items.EVENT_KINDS``), in order per trial.
+        self.events: list[np.ndarray] = []
+
+    def _event_buffers(self, steps: int) -> tuple[np.ndarray, np.ndarray]:
+        """An event buffer ``(B, E, 4)`` int32 that ``steps`` steps cannot overflow
+        (``task.items.event_bound``) and its per-trial counts ``(B,)``."""
+        batch = self.sim.state.poses.shape[0]
+        return (np.empty((batch, event_bound(self.items, steps), 4), np.int32),
+                np.zeros(batch, np.int64))
+
+    def _drain(self, events: np.ndarray, count: np.ndarray) -> None:
+        """A call's events into :attr:`events`."""
+        if not count.any():
+            return
+        trial = np.repeat(np.arange(count.size), count)
+        rows = np.concatenate([events[b, :c] for b, c in enumerate(count.tolist())])
+        self.events.append(np.column_stack([trial, rows]).astype(np.int64))
+
+    def event_table(self) -> np.ndarray:
+        """``(E, 5)`` every event so far (see :attr:`events`), sorted by trial, each
+        trial's in the order they happened."""
+        if not self.events:
+            return np.zeros((0, 5), np.int64)
+        table = np.concatenate(self.events)
+        return table[np.argsort(table[:, 0], kind="stable")]
 
     # one step from Python ------------------------------------------------------------
     def sense(self, timer=None) -> None:
@@ -229,16 +261,20 @@ class Stepper:
             timer.lap("act")
         s.step += 1
         sim.counts.extend(s.collected_count[:, None])
+        sim.delivered.extend(s.delivered_count[:, None])
         self.sense(timer)
 
     def act(self, wheels: np.ndarray) -> np.ndarray:
-        """The act stage on ``wheels``; returns ``(B, D)`` the robot collecting each disk
-        this step (-1 for none)."""
+        """The act stage on ``wheels``; returns ``(B, D)`` the robot collecting or picking
+        up each item this step (-1 for none)."""
         sim = self.sim
         world = sim.world
         newly = np.empty(world.collected_by.shape, np.int64)
+        events, count = self._event_buffers(1)
         act_batch(world, np.ascontiguousarray(wheels, dtype=np.float64), sim.state.step,
-                  self.act_prm, newly, sim.contacts)
+                  self.act_prm, self.items, sim.rng.keys, newly, events, count,
+                  sim.contacts)
+        self._drain(events, count)
         return newly
 
     # many steps in compiled calls -------------------------------------------------------
@@ -261,6 +297,9 @@ class Stepper:
         # sensor noise is drawn ahead for a whole call: at most NOISE_FLOATS of it
         per_call = (max(1, NOISE_FLOATS // (batch * robots * prox.angles.size)) if prox.noisy
                     else CHUNK_STEPS)
+        # and a call's item events fit a buffer of at most MAX_EVENTS a trial
+        while per_call > 1 and event_bound(self.items, per_call) > MAX_EVENTS:
+            per_call //= 2
         done = 0
         while done < steps:
             chunk = min(CHUNK_STEPS, per_call, steps - done)
@@ -268,16 +307,19 @@ class Stepper:
             noise = (np.stack([self.noise(step) for step in range(first + 1,
                                                                   first + chunk + 1)])
                      if prox.noisy else np.zeros((chunk, 0, 0, 0)))
-            counts = np.empty((batch, chunk), sim.counts.dtype)
+            counts = np.empty((2, batch, chunk), sim.counts.dtype)
+            events, evcount = self._event_buffers(chunk)
             record, times = record_block(sim.recorder, batch, first, chunk, slots)
             run(first, chunk, sim.dt, world, obs, readings.blob_floats, prox, noise, cam,
                 ctl.params(), ctl.memory, ctl.context.rng.keys, state, command, self.act_prm,
-                newly, collected, record, counts)
+                self.items, sim.rng.keys, events, evcount, newly, collected, record, counts)
             if sim.recorder is not None:
                 sim.recorder.add_block([step * sim.dt for step in times],
                                        recorded_frames(record))
+            self._drain(events, evcount)
             s.step += chunk
-            sim.counts.extend(counts)
+            sim.counts.extend(counts[0])
+            sim.delivered.extend(counts[1])
             done += chunk
             if progress is not None:
                 progress(chunk)

@@ -1,8 +1,8 @@
-"""Act: wheel motors, unicycle motion, contacts with walls and robots, disk collection.
+"""Act: wheel motors, unicycle motion, contacts with walls and robots, then the items.
 
-Robots are discs of one radius in a square arena. Disks on the floor never collide with
-anything; they are collected when a robot centre comes within the collection radius
-(``task.collection``). Each concern has its module: ``motors`` (the motor models),
+Robots are discs of one radius in a square arena. Items on the floor never collide with
+anything; they are collected, picked up, carried, delivered and respawned from the robots'
+positions after the contacts (``task.items``). Each concern has its module: ``motors`` (the motor models),
 ``motion`` (exact arcs), ``contacts`` (kinematic contacts; how the stage is chosen),
 ``rigid`` (the pymunk stage). :func:`act_batch` is the one dispatch point: kinematic
 batches run :func:`act_trial` compiled, rigid ones the Python stage.
@@ -18,7 +18,7 @@ import numpy as np
 
 from .. import epuck
 from ..accel import jit, jit_parallel, parallel_enabled
-from ..task.collection import collect
+from ..task.items import update_items
 from .contacts import (OVERLAP_TOLERANCE, PUSH_ITERATIONS, KinematicContacts, make_contacts,
                        resolve)
 from .motion import arc
@@ -93,15 +93,17 @@ def _motors(b, wheels, command, prm):
 
 
 @jit
-def _collect_trial(b, disks, collected_by, collected_step, step, prm, newly, xy, near):
-    """Trial ``b``'s collection from its robots' positions ``xy`` ``(N, 2)``."""
-    collect(xy, disks[b], collected_by[b], collected_step[b], step, prm.collect2, newly[b],
-            near)
+def _collect_trial(b, world, step, prm, items, keys, newly, xy, near, events, count):
+    """Trial ``b``'s items from its robots' positions ``xy`` ``(N, 2)`` (``task.items``;
+    ``keys``: the trials' world stream keys; ``events``/``count``: the event buffer)."""
+    update_items(b, xy, step, keys[b], world, items, prm.collect2, newly, near, events,
+                 count)
 
 
 @jit
-def _act(b, poses, wheels, disks, collected_by, collected_step, command, step, prm, newly):
-    """:func:`act_trial` on the world's arrays (what a parallel loop can pass)."""
+def _act(b, world, command, step, prm, items, keys, newly, events, count):
+    """:func:`act_trial` (what the loops over trials call)."""
+    poses, wheels = world.poses, world.wheels
     n = poses.shape[1]
     previous = np.empty((n, 2))
     xy = np.empty((n, 2))
@@ -119,32 +121,28 @@ def _act(b, poses, wheels, disks, collected_by, collected_step, command, step, p
                 push, stuck)
         for i in range(n):
             poses[b, i, 0], poses[b, i, 1] = xy[i, 0], xy[i, 1]
-    _collect_trial(b, disks, collected_by, collected_step, step, prm, newly, xy, near)
+    _collect_trial(b, world, step, prm, items, keys, newly, xy, near, events, count)
 
 
 @jit
-def act_trial(b, world, command, step, prm, newly):
+def act_trial(b, world, command, step, prm, items, keys, newly, events, count):
     """The kinematic act stage of trial ``b`` of ``world`` (a :class:`~swarmforage.world.
     World`), in place: per sub-step the motors, every robot's arc, contacts; then the
-    disks collected at ``step`` (``newly[b]``: the robot collecting each disk, -1)."""
-    _act(b, world.poses, world.wheels, world.disks_xy, world.collected_by,
-         world.collected_step, command, step, prm, newly)
+    items (``items``: ``task.items.ItemParams``) at ``step`` (``newly[b]``: the robot
+    taking each item, -1), events appended to ``events[b]`` (``count[b]`` of them)."""
+    _act(b, world, command, step, prm, items, keys, newly, events, count)
 
 
 @jit
-def _act_serial(poses, wheels, disks, collected_by, collected_step, command, step, prm,
-                newly):
-    for b in range(poses.shape[0]):
-        _act(b, poses, wheels, disks, collected_by, collected_step, command, step, prm,
-             newly)
+def _act_serial(world, command, step, prm, items, keys, newly, events, count):
+    for b in range(world.poses.shape[0]):
+        _act(b, world, command, step, prm, items, keys, newly, events, count)
 
 
 @jit_parallel
-def _act_parallel(poses, wheels, disks, collected_by, collected_step, command, step, prm,
-                  newly):
-    for b in numba.prange(poses.shape[0]):
-        _act(b, poses, wheels, disks, collected_by, collected_step, command, step, prm,
-             newly)
+def _act_parallel(world, command, step, prm, items, keys, newly, events, count):
+    for b in numba.prange(world.poses.shape[0]):
+        _act(b, world, command, step, prm, items, keys, newly, events, count)
 
 
 @jit
@@ -154,30 +152,30 @@ def _motors_batch(wheels, command, prm):
 
 
 @jit
-def _collect_batch(poses, disks, collected_by, collected_step, step, prm, newly):
-    near = np.empty(max(poses.shape[1], 1), np.int64)
-    for b in range(poses.shape[0]):
-        _collect_trial(b, disks, collected_by, collected_step, step, prm, newly,
-                       poses[b, :, :2].copy(), near)
+def _collect_batch(world, step, prm, items, keys, newly, events, count):
+    near = np.empty(max(world.poses.shape[1], 1), np.int64)
+    for b in range(world.poses.shape[0]):
+        _collect_trial(b, world, step, prm, items, keys, newly,
+                       world.poses[b, :, :2].copy(), near, events, count)
 
 
-def act_batch(world: World, command: np.ndarray, step: int, prm: ActParams,
-              newly: np.ndarray, contacts) -> None:
+def act_batch(world: World, command: np.ndarray, step: int, prm: ActParams, items,
+              keys: np.ndarray, newly: np.ndarray, events: np.ndarray, count: np.ndarray,
+              contacts) -> None:
     """One act stage (control step ``step``) for every trial of ``world``, in place:
-    wheels, poses, ``collected_by``, ``collected_step``; ``newly`` ``(B, D)`` int64 gets
-    the robot collecting each disk (-1). ``command``: ``(B, N, 2)`` float64 [rad/s];
-    ``contacts``: :func:`make_contacts`'s stage. Kinematic: compiled, trials on numba's
-    threads from ``PARALLEL_ROBOTS`` robots; rigid: per sub-step the motors, then
-    ``contacts.move``; then the collection."""
+    wheels, poses, the items (``items``: ``task.items.ItemParams``; ``keys`` ``(B,)``: the
+    trials' world stream keys); ``newly`` ``(B, D)`` int64 gets the robot taking each item
+    (-1), ``events`` ``(B, E, 4)`` the events (``count`` ``(B,)`` each trial's so far).
+    ``command``: ``(B, N, 2)`` float64 [rad/s]; ``contacts``: :func:`make_contacts`'s
+    stage. Kinematic: compiled, trials on numba's threads from ``PARALLEL_ROBOTS`` robots;
+    rigid: per sub-step the motors, then ``contacts.move``; then the items."""
     poses = world.poses
     if isinstance(contacts, KinematicContacts):
         big = poses.shape[0] * poses.shape[1] >= PARALLEL_ROBOTS
         run = _act_parallel if big and parallel_enabled() else _act_serial
-        run(poses, world.wheels, world.disks_xy, world.collected_by, world.collected_step,
-            command, step, prm, newly)
+        run(world, command, step, prm, items, keys, newly, events, count)
         return
     for _ in range(prm.substeps):
         _motors_batch(world.wheels, command, prm)
         poses[...] = contacts.move(poses, world.wheels, prm.h)
-    _collect_batch(poses, world.disks_xy, world.collected_by, world.collected_step, step,
-                   prm, newly)
+    _collect_batch(world, step, prm, items, keys, newly, events, count)

@@ -28,6 +28,8 @@ class Observation:
     - ``proximity``: ``(B, N, 8)`` readings [m] (``no_detection`` when nothing is seen)
     - ``blobs``: the camera's blobs, ``(B, N, K)`` arrays
     - ``wheels``: ``(B, N, 2)`` current wheel speeds [rad/s] (left, right), proprioception
+    - ``carrying``: ``(B, N)`` int32 items of carry groups each robot carries (0: none;
+      None when built by hand: read as none)
 
     :attr:`record` is the same as the compiled stages' record
     (:class:`swarmforage.sense.Observation`, one field per sensor).
@@ -39,6 +41,7 @@ class Observation:
     no_detection: float
     blobs: BlobObservation
     wheels: np.ndarray
+    carrying: np.ndarray | None = None
     _record: sense.Observation | None = field(default=None, repr=False, compare=False)
 
     @classmethod
@@ -48,7 +51,7 @@ class Observation:
         record = record.copy()
         return cls(time=time, step=step, proximity=record.proximity,
                    no_detection=no_detection, blobs=record.blobs(), wheels=record.wheels,
-                   _record=record)
+                   carrying=record.carrying, _record=record)
 
     @property
     def record(self) -> sense.Observation:
@@ -62,7 +65,9 @@ class Observation:
             c(self.proximity, np.float64), c(b.valid, np.bool_), c(b.size, np.float64),
             c(b.orientation, np.float64), c(b.x, np.float64), c(b.y, np.float64),
             c(b.width, np.float64), c(b.height, np.float64), c(b.colour, np.int8),
-            c(b.source, np.int32), c(b.count, np.int32), c(self.wheels, np.float64))
+            c(b.source, np.int32), c(b.count, np.int32), c(self.wheels, np.float64),
+            np.zeros(self.wheels.shape[:2], np.int32) if self.carrying is None
+            else c(self.carrying, np.int32))
 
 
 @dataclass(frozen=True)

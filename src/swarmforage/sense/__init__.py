@@ -17,7 +17,11 @@ field                   shape          dtype  meaning
 ``blob_source``         (B, N, K)      i4     disk index d >= 0, or robot -(j + 1)
 ``blob_count``          (B, N)         i4     blobs detected (may exceed K)
 ``wheels``              (B, N, 2)      f8     actual wheel speeds [rad/s] (left, right)
+``carrying``            (B, N)         i4     items of carry groups the robot carries now
 ======================  =============  =====  ==================================================
+
+``wheels`` and ``carrying`` are the world's own arrays (proprioception: the robot knows its
+wheels and whether its gripper holds something), not copies.
 """
 
 from __future__ import annotations
@@ -52,6 +56,7 @@ class Observation(NamedTuple):
     blob_source: np.ndarray
     blob_count: np.ndarray
     wheels: np.ndarray
+    carrying: np.ndarray
 
     def blobs(self) -> BlobObservation:
         """The camera's fields as a :class:`BlobObservation` (views, not copies)."""
@@ -76,16 +81,17 @@ class Readings(NamedTuple):
         return (self.blob_floats, o.blob_colour, o.blob_source, o.blob_valid, o.blob_count)
 
 
-def allocate(batch: int, robots: int, sensors: int, slots: int, wheels: np.ndarray
-             ) -> Readings:
+def allocate(batch: int, robots: int, sensors: int, slots: int, wheels: np.ndarray,
+             carrying: np.ndarray) -> Readings:
     """An empty record for ``batch`` x ``robots`` robots with ``sensors`` proximity sensors
-    and ``slots`` blob slots; ``wheels`` is the world's array itself (proprioception)."""
+    and ``slots`` blob slots; ``wheels`` and ``carrying`` are the world's arrays themselves
+    (proprioception)."""
     shape = (batch, robots, slots)
     floats = np.zeros((len(BLOB_FLOATS), *shape))
     obs = Observation(np.zeros((batch, robots, sensors)), np.zeros(shape, np.bool_),
                       *floats, np.zeros(shape, np.int8),
                       np.full(shape, np.iinfo(np.int32).min, np.int32),
-                      np.zeros((batch, robots), np.int32), wheels)
+                      np.zeros((batch, robots), np.int32), wheels, carrying)
     return Readings(obs, floats)
 
 

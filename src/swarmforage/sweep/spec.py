@@ -295,7 +295,7 @@ def _cell(index: int, values: dict[str, Any], base: Scenario, spec: SweepSpec,
     try:
         scenario = scenario_from_dict(data)
         for r in scenario.round_numbers:  # a random layout that cannot be placed fails now
-            scenario.initial_poses(r - 1)
+            scenario.robot_poses(r, trial_seed=0)
         canonical = scenario.to_dict()
         canonical["controller"]["options"] = to_mapping(controller_options(scenario.controller))
     except ConfigError as err:
