@@ -190,3 +190,27 @@ def test_reset_gives_the_first_observation_and_a_seed_makes_the_trials():
     a = Simulation(scenario, 1, seeds).run(3.0)
     sim.reset(seed=7)
     assert same_results(a, sim.run(3.0)) == []
+
+
+def test_carry_respawn_and_nests_agree_with_the_python_step():
+    """Carried items, deliveries in two nests, touch and carry respawns, layouts per trial:
+    every array and every item event bit for bit."""
+    scenario = scenario_from_dict({
+        "name": "items-agreement", "arena": {"side": 1.8},
+        "regions": [{"name": "nest", "shape": "circle", "centre": [0.0, 0.0], "radius": 0.4},
+                    {"name": "corner", "shape": "rectangle", "centre": [-0.6, 0.6],
+                     "size": [0.5, 0.5]}],
+        "items": [{"name": "food", "count": 12, "mode": "carry", "layout": "trial",
+                   "respawn_delay": 1.0},
+                  {"name": "crumbs", "count": 8, "layout": "round", "respawn_delay": 0.5,
+                   "colour": [0.0, 0.0, 1.0]}],
+        "robots": {"count": 5, "layout": "trial", "capacity": 2},
+        "run": {"duration": 20.0, "trials": 3}})
+    ref, got = stepwise_and_compiled(scenario, [1, 2, 1], [21, 22, 23], 20.0,
+                                     record=RecordSpec(trials=(0, 2), every=3))
+    assert same_results(ref, got) == []
+    assert got.delivered[:, -1].sum() > 0 and got.counts[:, -1].sum() > 0
+    assert (got.events.kind == 4).any()  # some respawned
+    for name in ("item_xy", "item_colour", "poses"):
+        np.testing.assert_array_equal(getattr(ref.recording, name),
+                                      getattr(got.recording, name))

@@ -15,9 +15,14 @@ _ARRAYS = ("counts", "collected_by", "collected_step", "final_poses", "final_sta
 
 
 def same_results(a: BatchResult, b: BatchResult) -> list[str]:
-    """Names of the result arrays that differ bit for bit between ``a`` and ``b``."""
-    return [name for name in _ARRAYS
-            if not np.array_equal(getattr(a, name), getattr(b, name))]
+    """Names of the result arrays that differ bit for bit between ``a`` and ``b`` (and
+    ``events`` if any of the item events' arrays does)."""
+    names = [name for name in _ARRAYS
+             if not np.array_equal(getattr(a, name), getattr(b, name))]
+    fields = ("trial", "item", "group", "robot", "step", "kind")
+    if any(not np.array_equal(getattr(a.events, f), getattr(b.events, f)) for f in fields):
+        names.append("events")
+    return names
 
 
 def check_determinism(scenario: Scenario, round_number: int, seeds: Sequence[int], *,

@@ -22,6 +22,7 @@ from .accel import jit_inline
 from .atomic import write_atomic
 from .errors import ConfigError
 from .scenario import MAX_TRIALS
+from .sense.camera.appearance import item_palette
 from .sense.proximity import sensor_angles
 
 if TYPE_CHECKING:
@@ -105,7 +106,10 @@ def scene_meta(scenario: "Scenario", round_number: int,
     """The JSON-able facts a viewer needs to draw a recording without its scenario file:
     arena, bodies, state names, the proximity ring and the camera's field of view."""
     cam, prox = scenario.camera, scenario.proximity
-    return {
+    moving = {"item_palette": item_palette(scenario.item_groups).tolist(),
+              "item_groups": [g.name for g in scenario.item_groups]
+              } if items_move(scenario) else {}
+    return moving | {
         "scenario": scenario.name, "round": round_number, "dt": scenario.physics.dt,
         "state_names": list(state_names), "arena_side": scenario.arena.side,
         "wall_thickness": scenario.arena.wall_thickness,
@@ -120,6 +124,15 @@ def scene_meta(scenario: "Scenario", round_number: int,
     }
 
 
+def items_move(scenario: "Scenario") -> bool:
+    """Whether items move or vanish (a group carries or respawns): a replay then needs
+    their positions and colours per frame (the paper's disks only turn red)."""
+    return any(g.mode == "carry" or g.respawn_delay is not None
+               for g in scenario.item_groups)
+
+
+#: Per-frame item arrays a recording has when items move (:func:`items_move`).
+_ITEM_FRAMES = ("item_xy", "item_colour")
 #: The arrays of a recording file besides the ``blob_*`` ones.
 _ARRAYS = ("seeds", "times", "poses", "wheels", "state", "proximity", "disks_xy",
            "collected_step", "meta")
@@ -135,6 +148,11 @@ class Recording:
 
     ``times`` ``(T,)`` [s] are the times of the recorded states (the state *before* the step
     at that time was taken, with the sensing and the decision made from it).
+
+    When items move (:func:`items_move`), ``item_xy`` ``(R, T, D, 2)`` float32 [m] and
+    ``item_colour`` ``(R, T, D)`` int8 (palette rows, ``meta["item_palette"]``; 0 = not
+    drawn: carried or gone) hold them per frame; else both are None (``disks_xy`` and
+    ``collected_step`` tell where each disk is and when it turned red).
     """
 
     seeds: np.ndarray
@@ -147,6 +165,8 @@ class Recording:
     disks_xy: np.ndarray
     collected_step: np.ndarray
     meta: dict = field(default_factory=dict)
+    item_xy: np.ndarray | None = None
+    item_colour: np.ndarray | None = None
 
     def collected_at(self, k: int) -> np.ndarray:
         """``(R, D)`` bool: which disks were already collected in the state recorded at
@@ -163,6 +183,7 @@ class Recording:
                   "disks_xy": self.disks_xy, "collected_step": self.collected_step,
                   "meta": np.array(json.dumps(self.meta))}
         arrays.update({f"blob_{k}": v for k, v in self.blobs.items()})
+        arrays.update({k: getattr(self, k) for k in _ITEM_FRAMES if getattr(self, k) is not None})
         return write_atomic(path, lambda tmp: np.savez_compressed(tmp, **arrays), ".npz")
 
     @classmethod
@@ -181,8 +202,9 @@ class Recording:
                     raise RecordingError(f"{path} is not a recording: it has no "
                                          f"{', '.join(missing)}")
                 blobs = {k[5:]: data[k] for k in data.files if k.startswith("blob_")}
+                items = {k: data[k] for k in _ITEM_FRAMES if k in data.files}
                 return cls(**{k: data[k] for k in _ARRAYS if k != "meta"}, blobs=blobs,
-                           meta=json.loads(str(data["meta"])))
+                           meta=json.loads(str(data["meta"])), **items)
         except RecordingError:
             raise
         except (zipfile.BadZipFile, EOFError, zlib.error, ValueError) as err:
@@ -215,7 +237,8 @@ class Recorder:
                          poses=stack["poses"], wheels=stack["wheels"], state=stack["state"],
                          proximity=stack["proximity"],
                          blobs={k[5:]: v for k, v in stack.items() if k.startswith("blob_")},
-                         disks_xy=disks_xy[i], collected_step=collected_step[i], meta=meta)
+                         disks_xy=disks_xy[i], collected_step=collected_step[i], meta=meta,
+                         item_xy=stack.get("item_xy"), item_colour=stack.get("item_colour"))
 
 
 # -- the record stage, compiled: the step writes the recorded trials' rows into blocks ------
@@ -243,6 +266,10 @@ def record_trial(b, step, record, world, obs, blob_floats, state):
                 record.blob_floats[f, r, t, i, k] = blob_floats[f, b, i, k]
             record.blob_colour[r, t, i, k] = obs.blob_colour[b, i, k]
             record.blob_source[r, t, i, k] = obs.blob_source[b, i, k]
+    for d in range(record.item_colour.shape[2]):
+        record.item_xy[r, t, d, 0] = world.disks_xy[b, d, 0]
+        record.item_xy[r, t, d, 1] = world.disks_xy[b, d, 1]
+        record.item_colour[r, t, d] = world.item_colour[b, d]
 
 
 class RecordBlock(NamedTuple):
@@ -261,12 +288,17 @@ class RecordBlock(NamedTuple):
     blob_floats: np.ndarray
     blob_colour: np.ndarray
     blob_source: np.ndarray
+    #: ``(R, T, D, 2)`` / ``(R, T, D)`` items' positions and palette rows (D = 0 when
+    #: items do not move: ``items_move``).
+    item_xy: np.ndarray
+    item_colour: np.ndarray
 
 
 def record_block(recorder: Recorder | None, batch: int, first: int, steps: int,
-                 slots: tuple[int, int]) -> tuple[RecordBlock, list[int]]:
+                 slots: tuple[int, int], items: int = 0) -> tuple[RecordBlock, list[int]]:
     """:func:`record_trial`'s arrays for steps ``first .. first + steps - 1`` and the steps
-    they will hold (empty arrays when nothing is recorded); ``slots``: (robots, blobs)."""
+    they will hold (empty arrays when nothing is recorded); ``slots``: (robots, blobs);
+    ``items``: the items to keep per frame (0: none, the paper's)."""
     slot_of = np.full(batch, -1, np.int64)
     every = 1 if recorder is None else recorder.every
     start = -(-first // every) * every
@@ -281,7 +313,9 @@ def record_block(recorder: Recorder | None, batch: int, first: int, steps: int,
                          np.empty((*shape, 2), np.float32), np.empty(shape, np.int8),
                          np.empty((*shape, 8), np.float32), np.empty(blobs, np.bool_),
                          np.empty((6, *blobs), np.float32), np.empty(blobs, np.int8),
-                         np.empty(blobs, np.int32))
+                         np.empty(blobs, np.int32),
+                         np.empty((rows, len(steps_kept), items, 2), np.float32),
+                         np.empty((rows, len(steps_kept), items), np.int8))
     return record, steps_kept
 
 
@@ -292,4 +326,6 @@ def recorded_frames(record: RecordBlock) -> dict[str, np.ndarray]:
               "blob_colour": record.blob_colour, "blob_source": record.blob_source}
     for f, name in enumerate(("size", "orientation", "x", "y", "width", "height")):
         frames[f"blob_{name}"] = record.blob_floats[f]
+    if record.item_colour.shape[2]:
+        frames |= {"item_xy": record.item_xy, "item_colour": record.item_colour}
     return frames

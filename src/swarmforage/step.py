@@ -29,7 +29,7 @@ from . import sense
 from .accel import jit, jit_inline, jit_parallel, parallel_enabled
 from .act import act_batch, act_params, act_trial
 from .controllers.compiled import CompiledController, decide, specialised
-from .recording import record_block, record_trial, recorded_frames
+from .recording import items_move, record_block, record_trial, recorded_frames
 from .sense import proximity
 from .sense.camera.fast import driver as camera
 from .task.items import MAX_EVENTS, event_bound, item_params
@@ -208,6 +208,8 @@ class Stepper:
         self.act_prm = act_params(sc.physics, sc.robots.radius, sc.arena.half,
                                   sc.disks.collect_radius)
         self.items = item_params(sc)
+        #: Items a recording keeps per frame: all when they move, else none.
+        self.recorded_items = self.items.group.size if items_move(sc) else 0
         #: The item events drained so far, ``(E, 5)`` int64 blocks: trial (batch index),
         #: item, robot, step, kind (``task.items.EVENT_KINDS``), in order per trial.
         self.events: list[np.ndarray] = []
@@ -250,7 +252,8 @@ class Stepper:
         world, readings = sim.world, sim.readings
         s.controller_state = state
         record, times = record_block(sim.recorder, world.poses.shape[0], s.step, 1,
-                                     readings.observation.blob_valid.shape[1:])
+                                     readings.observation.blob_valid.shape[1:],
+                                     self.recorded_items)
         record_batch(s.step, record, world, readings.observation, readings.blob_floats, state)
         if sim.recorder is not None:
             sim.recorder.add_block([t * sim.dt for t in times], recorded_frames(record))
@@ -309,7 +312,8 @@ class Stepper:
                      if prox.noisy else np.zeros((chunk, 0, 0, 0)))
             counts = np.empty((2, batch, chunk), sim.counts.dtype)
             events, evcount = self._event_buffers(chunk)
-            record, times = record_block(sim.recorder, batch, first, chunk, slots)
+            record, times = record_block(sim.recorder, batch, first, chunk, slots,
+                                         self.recorded_items)
             run(first, chunk, sim.dt, world, obs, readings.blob_floats, prox, noise, cam,
                 ctl.params(), ctl.memory, ctl.context.rng.keys, state, command, self.act_prm,
                 self.items, sim.rng.keys, events, evcount, newly, collected, record, counts)
