@@ -160,7 +160,7 @@ def test_wheels_of_the_wrong_shape_name_the_controller_and_the_shapes():
 
 def test_count_series_grow_into_one_int16_array():
     from swarmforage.engine import CountSeries
-    series = CountSeries(np.array([0, 1]), disks=40)
+    series = CountSeries(np.array([0, 1]), most=40)
     for k in range(1, 6):
         series.extend(np.array([[k], [k + 1]]))
     series.extend(np.array([[6, 7], [7, 8]]))
@@ -192,7 +192,7 @@ def test_a_run_larger_than_the_memory_available_exits_2_with_the_estimate(monkey
 
 def test_count_series_of_more_disks_than_int16_counts_are_int32():
     from swarmforage.engine import CountSeries
-    assert CountSeries(np.zeros(2), disks=32767).array().dtype == np.int16
-    series = CountSeries(np.zeros(2), disks=40_000)
+    assert CountSeries(np.zeros(2), most=32767).array().dtype == np.int16
+    series = CountSeries(np.zeros(2), most=40_000)
     series.extend(np.full((2, 1), 40_000))
     assert series.array()[:, -1].tolist() == [40_000, 40_000]
