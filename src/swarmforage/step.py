@@ -300,8 +300,10 @@ class Stepper:
         # sensor noise is drawn ahead for a whole call: at most NOISE_FLOATS of it
         per_call = (max(1, NOISE_FLOATS // (batch * robots * prox.angles.size)) if prox.noisy
                     else CHUNK_STEPS)
-        # and a call's item events fit a buffer of at most MAX_EVENTS a trial
-        while per_call > 1 and event_bound(self.items, per_call) > MAX_EVENTS:
+        # and a call's item events fit a buffer of at most MAX_EVENTS a trial, where
+        # shorter calls make it smaller (respawning items)
+        while (per_call > 1 and event_bound(self.items, per_call) > MAX_EVENTS
+               and event_bound(self.items, per_call // 2) < event_bound(self.items, per_call)):
             per_call //= 2
         done = 0
         while done < steps:
