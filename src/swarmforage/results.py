@@ -38,10 +38,6 @@ class ItemEvents:
                    robot=table[:, 2].astype(np.int32), step=table[:, 3].astype(np.int32),
                    kind=table[:, 4].astype(np.int8))
 
-    @classmethod
-    def empty(cls) -> "ItemEvents":
-        return cls.of(np.zeros((0, 5), np.int64), np.zeros(0, np.int32))
-
 
 @dataclass
 class BatchResult:
