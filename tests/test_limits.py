@@ -47,7 +47,7 @@ def invoke(*args):
 def test_too_many_random_disks_are_refused_naming_the_most_that_fit(count):
     err = _refused("disks.count", disks={"positions": None, "count": count})
     assert "2.95 m arena" in str(err) and "at most 443 disks" in str(err)
-    scenario_from_dict(_patched(disks={"positions": None, "count": 443})).disk_positions()
+    scenario_from_dict(_patched(disks={"positions": None, "count": 443})).item_positions()
 
 
 def test_a_random_robot_layout_is_refused_at_once_unless_it_surely_places():
@@ -55,7 +55,7 @@ def test_a_random_robot_layout_is_refused_at_once_unless_it_surely_places():
     err = _refused("robots.count", robots={"count": 800, "rounds": None})
     assert "at most 623 robots" in str(err)
     sc = scenario_from_dict(_patched(robots={"count": 623, "rounds": None}))
-    assert sc.initial_poses(0).shape == (623, 3)
+    assert sc.robot_poses(0 + 1).shape == (623, 3)
 
 
 def test_more_listed_disks_than_the_count_cap_are_refused():
@@ -160,7 +160,7 @@ def test_wheels_of_the_wrong_shape_name_the_controller_and_the_shapes():
 
 def test_count_series_grow_into_one_int16_array():
     from swarmforage.engine import CountSeries
-    series = CountSeries(np.array([0, 1]), disks=40)
+    series = CountSeries(np.array([0, 1]), most=40)
     for k in range(1, 6):
         series.extend(np.array([[k], [k + 1]]))
     series.extend(np.array([[6, 7], [7, 8]]))
@@ -192,7 +192,7 @@ def test_a_run_larger_than_the_memory_available_exits_2_with_the_estimate(monkey
 
 def test_count_series_of_more_disks_than_int16_counts_are_int32():
     from swarmforage.engine import CountSeries
-    assert CountSeries(np.zeros(2), disks=32767).array().dtype == np.int16
-    series = CountSeries(np.zeros(2), disks=40_000)
+    assert CountSeries(np.zeros(2), most=32767).array().dtype == np.int16
+    series = CountSeries(np.zeros(2), most=40_000)
     series.extend(np.full((2, 1), 40_000))
     assert series.array()[:, -1].tolist() == [40_000, 40_000]

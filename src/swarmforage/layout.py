@@ -132,7 +132,10 @@ def room(spacing: float, clearance: float, arena, obstacles=(), inside=None) -> 
 
 
 def _in_region(r, points: np.ndarray, margin: float) -> np.ndarray:
-    """``RegionSpec.contains`` of every row of ``points`` ``(K, 2)``."""
+    """``RegionSpec.contains`` of every row of ``points`` ``(K, 2)`` (or ``r.covers``, for
+    what is not a region: items placed before)."""
+    if hasattr(r, "covers"):
+        return r.covers(points, margin)
     cx, cy = r.centre
     dx, dy = points[:, 0] - cx, points[:, 1] - cy
     if r.shape == "circle":

@@ -108,7 +108,9 @@ def scene_meta(scenario: "Scenario", round_number: int,
     arena, bodies, state names, the proximity ring and the camera's field of view, the
     static world (arena shape, obstacles, regions) and the items' palette."""
     cam, prox = scenario.camera, scenario.proximity
-    return {
+    moving = {"item_groups": [g.name for g in scenario.item_groups]
+              } if items_move(scenario) else {}
+    return moving | {
         "scenario": scenario.name, "round": round_number, "dt": scenario.physics.dt,
         "state_names": list(state_names), "arena_side": scenario.arena.side,
         "wall_thickness": scenario.arena.wall_thickness,
@@ -127,6 +129,15 @@ def scene_meta(scenario: "Scenario", round_number: int,
     }
 
 
+def items_move(scenario: "Scenario") -> bool:
+    """Whether items move or vanish (a group carries or respawns): a replay then needs
+    their positions and colours per frame (the paper's disks only turn red)."""
+    return any(g.mode == "carry" or g.respawn_delay is not None
+               for g in scenario.item_groups)
+
+
+#: Per-frame item arrays a recording has when items move (:func:`items_move`).
+_ITEM_FRAMES = ("item_xy", "item_colour", "carried")
 #: The arrays of a recording file besides the ``blob_*`` ones.
 _ARRAYS = ("seeds", "times", "poses", "wheels", "state", "proximity", "disks_xy",
            "collected_step", "meta")
@@ -154,6 +165,12 @@ class Recording:
 
     ``times`` ``(T,)`` [s] are the times of the recorded states (the state *before* the step
     at that time was taken, with the sensing and the decision made from it).
+
+    When items move (:func:`items_move`), ``item_xy`` ``(R, T, D, 2)`` float32 [m] and
+    ``item_colour`` ``(R, T, D)`` int8 (palette rows, ``meta["palette"]``; 0 = not
+    drawn: carried or gone) hold them per frame, and ``carried`` ``(R, T, N)`` int8 the
+    palette row of what each robot carries (0: nothing); else all three are None
+    (``disks_xy`` and ``collected_step`` tell where each disk is and when it turned red).
     """
 
     seeds: np.ndarray
@@ -166,6 +183,9 @@ class Recording:
     disks_xy: np.ndarray
     collected_step: np.ndarray
     meta: dict = field(default_factory=dict)
+    item_xy: np.ndarray | None = None
+    item_colour: np.ndarray | None = None
+    carried: np.ndarray | None = None
 
     def collected_at(self, k: int) -> np.ndarray:
         """``(R, D)`` bool: which disks were already collected in the state recorded at
@@ -174,14 +194,19 @@ class Recording:
         step = round(self.times[k] / self.meta["dt"])
         return (self.collected_step >= 0) & (self.collected_step < step)
 
-    def item_frames(self, trial: int) -> "ItemFrames":
-        """Where recorded trial ``trial``'s items are and how they look at every frame."""
+    def item_frames(self, trial: int, counts: np.ndarray | None = None) -> "ItemFrames":
+        """Where recorded trial ``trial``'s items are and how they look at every frame;
+        ``counts``: what the curve counts per frame (default: disks shown collected)."""
         t = self.times.size
-        collected = np.stack([self.collected_at(k)[trial] for k in range(t)])
+        collected = np.stack([self.collected_at(k)[trial] for k in range(t)]).reshape(t, -1)
+        if counts is None:
+            counts = collected.sum(axis=1)
+        if self.item_colour is not None:
+            return ItemFrames(xy=self.item_xy[trial], colour=self.item_colour[trial],
+                              carried=self.carried[trial], counts=counts)
         xy = np.broadcast_to(self.disks_xy[trial], (t, *self.disks_xy.shape[1:]))
         return ItemFrames(xy=xy, colour=np.where(collected, 2, 1).astype(np.int8),
-                          carried=np.zeros(self.poses.shape[1:3], np.int8),
-                          counts=collected.sum(axis=1))
+                          carried=np.zeros(self.poses.shape[1:3], np.int8), counts=counts)
 
     def save(self, path: str | Path) -> Path:
         """Write a compressed ``.npz`` atomically (a temporary file renamed into place)."""
@@ -191,6 +216,7 @@ class Recording:
                   "disks_xy": self.disks_xy, "collected_step": self.collected_step,
                   "meta": np.array(json.dumps(self.meta))}
         arrays.update({f"blob_{k}": v for k, v in self.blobs.items()})
+        arrays.update({k: getattr(self, k) for k in _ITEM_FRAMES if getattr(self, k) is not None})
         return write_atomic(path, lambda tmp: np.savez_compressed(tmp, **arrays), ".npz")
 
     @classmethod
@@ -209,8 +235,9 @@ class Recording:
                     raise RecordingError(f"{path} is not a recording: it has no "
                                          f"{', '.join(missing)}")
                 blobs = {k[5:]: data[k] for k in data.files if k.startswith("blob_")}
+                items = {k: data[k] for k in _ITEM_FRAMES if k in data.files}
                 return cls(**{k: data[k] for k in _ARRAYS if k != "meta"}, blobs=blobs,
-                           meta=json.loads(str(data["meta"])))
+                           meta=json.loads(str(data["meta"])), **items)
         except RecordingError:
             raise
         except (zipfile.BadZipFile, EOFError, zlib.error, ValueError) as err:
@@ -243,7 +270,9 @@ class Recorder:
                          poses=stack["poses"], wheels=stack["wheels"], state=stack["state"],
                          proximity=stack["proximity"],
                          blobs={k[5:]: v for k, v in stack.items() if k.startswith("blob_")},
-                         disks_xy=disks_xy[i], collected_step=collected_step[i], meta=meta)
+                         disks_xy=disks_xy[i], collected_step=collected_step[i], meta=meta,
+                         item_xy=stack.get("item_xy"), item_colour=stack.get("item_colour"),
+                         carried=stack.get("carried"))
 
 
 # -- the record stage, compiled: the step writes the recorded trials' rows into blocks ------
@@ -271,6 +300,12 @@ def record_trial(b, step, record, world, obs, blob_floats, state):
                 record.blob_floats[f, r, t, i, k] = blob_floats[f, b, i, k]
             record.blob_colour[r, t, i, k] = obs.blob_colour[b, i, k]
             record.blob_source[r, t, i, k] = obs.blob_source[b, i, k]
+    for d in range(record.item_colour.shape[2]):
+        record.item_xy[r, t, d, 0] = world.disks_xy[b, d, 0]
+        record.item_xy[r, t, d, 1] = world.disks_xy[b, d, 1]
+        record.item_colour[r, t, d] = world.item_colour[b, d]
+    for i in range(record.carried.shape[2]):
+        record.carried[r, t, i] = world.carried[b, i]
 
 
 class RecordBlock(NamedTuple):
@@ -289,12 +324,19 @@ class RecordBlock(NamedTuple):
     blob_floats: np.ndarray
     blob_colour: np.ndarray
     blob_source: np.ndarray
+    #: ``(R, T, D, 2)`` / ``(R, T, D)`` items' positions and palette rows, ``(R, T, N)``
+    #: the palette row each robot carries (D = N = 0 when items do not move:
+    #: ``items_move``).
+    item_xy: np.ndarray
+    item_colour: np.ndarray
+    carried: np.ndarray
 
 
 def record_block(recorder: Recorder | None, batch: int, first: int, steps: int,
-                 slots: tuple[int, int]) -> tuple[RecordBlock, list[int]]:
+                 slots: tuple[int, int], items: int = 0) -> tuple[RecordBlock, list[int]]:
     """:func:`record_trial`'s arrays for steps ``first .. first + steps - 1`` and the steps
-    they will hold (empty arrays when nothing is recorded); ``slots``: (robots, blobs)."""
+    they will hold (empty arrays when nothing is recorded); ``slots``: (robots, blobs);
+    ``items``: the items to keep per frame (0: none, the paper's)."""
     slot_of = np.full(batch, -1, np.int64)
     every = 1 if recorder is None else recorder.every
     start = -(-first // every) * every
@@ -309,7 +351,11 @@ def record_block(recorder: Recorder | None, batch: int, first: int, steps: int,
                          np.empty((*shape, 2), np.float32), np.empty(shape, np.int8),
                          np.empty((*shape, 8), np.float32), np.empty(blobs, np.bool_),
                          np.empty((6, *blobs), np.float32), np.empty(blobs, np.int8),
-                         np.empty(blobs, np.int32))
+                         np.empty(blobs, np.int32),
+                         np.empty((rows, len(steps_kept), items, 2), np.float32),
+                         np.empty((rows, len(steps_kept), items), np.int8),
+                         np.empty((rows, len(steps_kept), slots[0] if items else 0),
+                                  np.int8))
     return record, steps_kept
 
 
@@ -320,4 +366,7 @@ def recorded_frames(record: RecordBlock) -> dict[str, np.ndarray]:
               "blob_colour": record.blob_colour, "blob_source": record.blob_source}
     for f, name in enumerate(("size", "orientation", "x", "y", "width", "height")):
         frames[f"blob_{name}"] = record.blob_floats[f]
+    if record.item_colour.shape[2]:
+        frames |= {"item_xy": record.item_xy, "item_colour": record.item_colour,
+                   "carried": record.carried}
     return frames
