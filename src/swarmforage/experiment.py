@@ -11,7 +11,6 @@ makes ``resume`` lose only the batches that were running.
 from __future__ import annotations
 
 import ctypes
-import dataclasses
 import multiprocessing
 import os
 import platform
@@ -210,10 +209,7 @@ def simulate_group(group: Sequence[Batch], progress: Callable[[int], None] | Non
     for b in group:
         part = slice(start, start + len(b.trials))
         start = part.stop
-        out.append(dataclasses.replace(whole, round_number=b.round_number, **{
-            f.name: getattr(whole, f.name)[part] for f in dataclasses.fields(whole)
-            if f.name != "round_number" and isinstance(getattr(whole, f.name), np.ndarray)
-            and getattr(whole, f.name).shape[:1] == rounds.shape}))
+        out.append(whole.trials_part(part, b.round_number))
     return out
 
 
