@@ -1,4 +1,5 @@
-"""Controllers from user code: a Python file, an importable module, or an installed package.
+"""Controllers (and metrics) from user code: a Python file, an importable module, or an
+installed package.
 
 A scenario's ``controller.name`` picks its class by one of four routes (:func:`route_of`):
 
@@ -16,6 +17,10 @@ Naming a file or a module runs its code, with the trust of ``python mine.py``: t
 names it asked for it (docs/controllers.md). A Dask worker may not have the file: the client
 sends its text and SHA-256 (:class:`PluginSource`) and the worker :func:`provide`\\ s it, a
 copy in the per-user cache (:func:`cache_dir`) that it imports instead.
+
+Metrics (:mod:`swarmforage.metrics`) take the same routes: every function here takes the
+:class:`PluginKind` it loads (its scenario key, base class and entry-point group;
+:data:`CONTROLLERS` by default).
 """
 
 from __future__ import annotations
@@ -27,7 +32,7 @@ import importlib.util
 import os
 import re
 import sys
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 from ..atomic import write_atomic
@@ -38,6 +43,24 @@ from .base import Controller
 GROUP = "swarmforage.controllers"
 KEY = "controller.name"
 _MODULE = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*")
+
+
+@dataclass(frozen=True)
+class PluginKind:
+    """What a route loads: the scenario ``key`` that names it (for errors), the ``base``
+    class it must subclass, the entry-point ``group`` and the ``docs`` page saying how."""
+
+    key: str
+    base: type
+    group: str
+    docs: str
+
+    def at(self, key: str) -> "PluginKind":
+        """The same kind named by another key (``metrics.report[2]``)."""
+        return replace(self, key=key)
+
+
+CONTROLLERS = PluginKind(KEY, Controller, GROUP, "docs/controllers.md")
 #: Copies of files sent to this process (a Dask worker), by the path the client named.
 _PROVIDED: dict[str, Path] = {}
 
@@ -59,11 +82,13 @@ class Origin:
 
 @dataclass(frozen=True)
 class PluginSource:
-    """A file controller's text, sent in a Dask task so a worker without the file runs it."""
+    """A file plugin's text, sent in a Dask task so a worker without the file runs it
+    (``key``: the scenario key that names it, for errors)."""
 
     name: str
     text: str
     sha256: str
+    key: str = KEY
 
 
 def route_of(name: str) -> str:
@@ -94,38 +119,39 @@ def sha256_of(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def load(name: str) -> type[Controller]:
-    """The class a file or module route names, checked to be a :class:`Controller`."""
+def load(name: str, kind: PluginKind = CONTROLLERS) -> type:
+    """The class a file or module route names, checked to subclass ``kind.base``."""
     target, _, cls_name = name.rpartition(":")
     if not cls_name.isidentifier():
-        raise ConfigError(KEY, f"{name!r} names no class after the colon",
+        raise ConfigError(kind.key, f"{name!r} names no class after the colon",
                           allowed="FILE.py:Class or package.module:Class")
-    module = _import_file(name, target) if route_of(name) == "file" else _import_module(
-        name, target)
+    module = (_import_file(name, target, kind.key) if route_of(name) == "file"
+              else _import_module(name, target, kind.key))
     cls = getattr(module, cls_name, None)
     if cls is None:
-        raise ConfigError(KEY, f"{name!r}: {target} has no class {cls_name!r}",
+        raise ConfigError(kind.key, f"{name!r}: {target} has no class {cls_name!r}",
                           allowed="a class the file or module defines (check the spelling)")
-    if not (isinstance(cls, type) and issubclass(cls, Controller)):
-        raise ConfigError(KEY, f"{name!r}: {cls_name} is not a Controller subclass",
-                          allowed="a subclass of swarmforage.controllers.Controller "
-                          "(docs/controllers.md)")
+    if not (isinstance(cls, type) and issubclass(cls, kind.base)):
+        base = kind.base.__name__
+        raise ConfigError(kind.key, f"{name!r}: {cls_name} is not a {base} subclass",
+                          allowed=f"a subclass of {kind.base.__module__.rsplit('.', 1)[0]}."
+                          f"{base} ({kind.docs})")
     return cls
 
 
-def _import_file(name: str, target: str) -> object:
+def _import_file(name: str, target: str, key: str) -> object:
     path = _PROVIDED.get(target, Path(target))
     if path.suffix != ".py":
-        raise ConfigError(KEY, f"{name!r}: {path} is not a .py file",
+        raise ConfigError(key, f"{name!r}: {path} is not a .py file",
                           allowed="a Python file ending in .py, colon, class name")
     try:
         data = path.read_bytes()
     except FileNotFoundError:
-        raise ConfigError(KEY, f"{name!r}: file {path} does not exist",
+        raise ConfigError(key, f"{name!r}: file {path} does not exist",
                           allowed="a path relative to the scenario file's folder, or "
                           "absolute") from None
     except OSError as err:
-        raise ConfigError(KEY, f"{name!r}: {path} cannot be read: {err.strerror or err}") \
+        raise ConfigError(key, f"{name!r}: {path} cannot be read: {err.strerror or err}") \
             from None
     module_name = f"swarmforage_plugin_{_identifier(path.stem)}_" \
                   f"{hashlib.sha256(data).hexdigest()[:12]}"
@@ -138,17 +164,17 @@ def _import_file(name: str, target: str) -> object:
         spec.loader.exec_module(module)
     except Exception as err:
         del sys.modules[module_name]
-        raise ConfigError(KEY, f"{name!r}: importing {path} failed: {_one_line(err)}",
+        raise ConfigError(key, f"{name!r}: importing {path} failed: {_one_line(err)}",
                           allowed="fix the file (python " f"{path} shows the traceback)") \
             from None
     return module
 
 
-def _import_module(name: str, target: str) -> object:
+def _import_module(name: str, target: str, key: str) -> object:
     try:
         return importlib.import_module(target)
     except Exception as err:
-        raise ConfigError(KEY, f"{name!r}: importing module {target} failed: "
+        raise ConfigError(key, f"{name!r}: importing module {target} failed: "
                           f"{_one_line(err)}", allowed="an importable module (on sys.path, "
                           "or installed), colon, class name") from None
 
@@ -163,26 +189,27 @@ def _one_line(err: BaseException) -> str:
     return f"{type(err).__name__}: {' '.join(str(err).split())}"
 
 
-def entry_points() -> dict[str, importlib.metadata.EntryPoint]:
-    """The controllers installed packages declare in :data:`GROUP`, by name."""
-    return {ep.name: ep for ep in importlib.metadata.entry_points(group=GROUP)}
+def entry_points(kind: PluginKind = CONTROLLERS) -> dict[str, importlib.metadata.EntryPoint]:
+    """What installed packages declare in ``kind.group`` (:data:`GROUP`), by name."""
+    return {ep.name: ep for ep in importlib.metadata.entry_points(group=kind.group)}
 
 
-def load_entry_point(name: str, ep: importlib.metadata.EntryPoint) -> type[Controller]:
+def load_entry_point(name: str, ep: importlib.metadata.EntryPoint,
+                     kind: PluginKind = CONTROLLERS) -> type:
     """The class entry point ``ep`` names, checked like :func:`load`."""
     module, _, cls = ep.value.partition(":")
     try:
         importlib.import_module(module)
     except Exception as err:
         dist = getattr(ep.dist, "name", "its package")
-        raise ConfigError(KEY, f"{name!r} (entry point of {dist}): importing {module} "
+        raise ConfigError(kind.key, f"{name!r} (entry point of {dist}): importing {module} "
                           f"failed: {_one_line(err)}", allowed="reinstall or fix the "
                           "package") from None
-    return load(f"{module}:{cls}")
+    return load(f"{module}:{cls}", kind)
 
 
-def origin(name: str, builtin: bool) -> Origin:
-    """What the manifest records about controller ``name`` (``builtin``: the registry has
+def origin(name: str, builtin: bool, kind: PluginKind = CONTROLLERS) -> Origin:
+    """What the manifest records about plugin ``name`` (``builtin``: the registry has
     it). Reads the file, so the SHA-256 is of what this run imports."""
     route = route_of(name)
     if route == "file":
@@ -194,7 +221,7 @@ def origin(name: str, builtin: bool) -> Origin:
     if builtin:
         return Origin("builtin", name)
     return Origin("entry-point", name,
-                  *_module_file(entry_points()[name].value.partition(":")[0]))
+                  *_module_file(entry_points(kind)[name].value.partition(":")[0]))
 
 
 def _module_file(module: str) -> tuple[str | None, str | None]:
@@ -203,8 +230,8 @@ def _module_file(module: str) -> tuple[str | None, str | None]:
     return (None, None) if file is None else (file, sha256_of(Path(file)))
 
 
-def check_unchanged(record: dict, where: str) -> None:
-    """Refuse a file controller ``record`` (an :meth:`Origin.as_dict`) whose file is gone
+def check_unchanged(record: dict, where: str, key: str = KEY) -> None:
+    """Refuse a file plugin ``record`` (named by scenario ``key``) (an :meth:`Origin.as_dict`) whose file is gone
     or differs from the one a saved run imported (``where``: which run)."""
     if record.get("kind") != "file":
         return
@@ -212,23 +239,23 @@ def check_unchanged(record: dict, where: str) -> None:
     try:
         now = sha256_of(path)
     except OSError:
-        raise ConfigError(KEY, f"{record['name']!r}: file {path} of {where} is gone",
+        raise ConfigError(key, f"{record['name']!r}: file {path} of {where} is gone",
                           allowed="restore it, or run the scenario again with swarmforage "
                           "run") from None
     if now != record["sha256"]:
-        raise ConfigError(KEY, f"{path} changed since the run (sha256 {now[:12]}..., "
+        raise ConfigError(key, f"{path} changed since the run (sha256 {now[:12]}..., "
                           f"{where} used {record['sha256'][:12]}...)",
                           allowed="restore it, or run the scenario again with swarmforage "
                           "run")
 
 
-def source_of(name: str) -> PluginSource | None:
+def source_of(name: str, key: str = KEY) -> PluginSource | None:
     """What a Dask task carries so a worker can import file route ``name`` (None for the
     other routes: a worker imports those itself)."""
     if route_of(name) != "file":
         return None
     data = Path(name.rpartition(":")[0]).read_bytes()
-    return PluginSource(name, data.decode("utf-8"), hashlib.sha256(data).hexdigest())
+    return PluginSource(name, data.decode("utf-8"), hashlib.sha256(data).hexdigest(), key)
 
 
 def cache_dir() -> Path:
@@ -244,7 +271,7 @@ def provide(source: PluginSource) -> Path:
     and imported from there."""
     data = source.text.encode("utf-8")
     if hashlib.sha256(data).hexdigest() != source.sha256:
-        raise ConfigError(KEY, f"{source.name!r}: the controller file sent to this worker "
+        raise ConfigError(source.key, f"{source.name!r}: the file sent to this worker "
                           f"does not match its sha256 {source.sha256[:12]}...",
                           allowed="send the file again (run the sweep again)")
     target = source.name.rpartition(":")[0]
