@@ -334,7 +334,9 @@ class Scenario:
                              "them covering at most")
         if _CHECK_CONTROLLER.get():
             from .controllers import controller_options  # late import: registry needs scenario
+            from .metrics import build_metrics
             controller_options(self.controller)
+            build_metrics(self)
 
     def _check_room(self, key: str, count: int, most: int, what: str) -> None:
         """Refuse a random layout of more items than fit (:mod:`~swarmforage.layout`): its
@@ -465,10 +467,15 @@ def load_scenario(spec: str | Path) -> Scenario:
 
 
 def resolve_file_options(data: dict, folder: Path) -> dict:
-    """``data`` with the controller's relative paths (a ``FILE.py:Class`` name, the file
-    options ``Controller.path_options``) made relative to the scenario file's ``folder``,
-    so a scenario and its files move together."""
+    """``data`` with the controller's and the metrics' relative paths (a ``FILE.py:Class``
+    name, the file options ``Controller.path_options``) made relative to the scenario
+    file's ``folder``, so a scenario and its files move together."""
     from .controllers import get_controller, plugins  # late import: registry needs scenario
+    metrics = data.get("metrics")
+    if isinstance(metrics, dict) and isinstance(metrics.get("report"), list):
+        data = {**data, "metrics": {**metrics, "report": [
+            plugins.absolute_name(name, folder) if isinstance(name, str) else name
+            for name in metrics["report"]]}}
     spec = data.get("controller")
     if not isinstance(spec, dict):
         return data

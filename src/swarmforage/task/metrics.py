@@ -1,4 +1,4 @@
-"""Metrics of the study, computed outside the controller (like ARGoS loop functions).
+"""The study's measures, which the metrics (:mod:`swarmforage.metrics`) report.
 
 - foraging total: disks collected by ``run.foraging_time`` (:meth:`BatchResult.count_at`);
 - aggregation: robots that end a trial in a group of at least ``metrics.min_group``, where a
@@ -13,18 +13,28 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
-import pandas as pd
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from ..results import BatchResult
 from ..scenario import Scenario
 
 
 def aggregated_robots(poses: np.ndarray, radius: float, gap: float,
                       min_group: int) -> np.ndarray:
-    """``(B,)`` number of robots in a group of at least ``min_group`` robots.
+    """``(B,)`` number of robots in a group of at least ``min_group`` robots
+    (:func:`grouped_robots` counted per trial).
+
+    >>> p = np.array([[[0, 0], [0.08, 0], [1, 1]]], dtype=float)
+    >>> aggregated_robots(p, radius=0.037, gap=0.05, min_group=2)
+    array([2])
+    """
+    return grouped_robots(poses, radius, gap, min_group).sum(axis=1)
+
+
+def grouped_robots(poses: np.ndarray, radius: float, gap: float,
+                   min_group: int) -> np.ndarray:
+    """``(B, N)`` whether each robot is in a group of at least ``min_group`` robots.
 
     ``poses``: ``(B, N, 2+)`` x, y [m] (heading ignored); two robots are neighbours when
     their body gap, centre distance - 2 * ``radius`` [m], is at most ``gap`` [m]. Candidate
@@ -33,8 +43,8 @@ def aggregated_robots(poses: np.ndarray, radius: float, gap: float,
     through one ``connected_components`` call on a block-diagonal graph.
 
     >>> p = np.array([[[0, 0], [0.08, 0], [1, 1]]], dtype=float)
-    >>> aggregated_robots(p, radius=0.037, gap=0.05, min_group=2)
-    array([2])
+    >>> grouped_robots(p, radius=0.037, gap=0.05, min_group=2)
+    array([[ True,  True, False]])
     """
     xy = np.asarray(poses, dtype=np.float64)[..., :2]
     batch, n = xy.shape[:2]
@@ -42,7 +52,7 @@ def aggregated_robots(poses: np.ndarray, radius: float, gap: float,
     graph = coo_matrix((np.ones(b.size), (b * n + i, b * n + j)), shape=(batch * n,) * 2)
     _, labels = connected_components(graph, directed=False)
     sizes = np.bincount(labels)[labels].reshape(batch, n)
-    return (sizes >= min_group).sum(axis=1)
+    return sizes >= min_group
 
 
 def _close_pairs(xy: np.ndarray, radius: float, gap: float
@@ -101,26 +111,8 @@ def round_stats(values: np.ndarray) -> RoundStats:
                       high=mean + std, p16=p16, p84=p84)
 
 
-def trial_frame(result: BatchResult, scenario: Scenario) -> pd.DataFrame:
-    """One row per trial of a batch: scenario, round, trial, seed, collected (disks by
-    ``run.foraging_time``, or by the end if the trial is shorter), collected_final (by the
-    end) and aggregated (robots in groups at the end, as floats: NaN, no value, when the
-    scenario has too few robots to form a group, since a lone robot is not "0 aggregated";
-    one dtype whatever the scenarios, so that tables of runs and sweeps compare equal)."""
-    m = scenario.metrics
-    aggregated = aggregated_robots(result.final_poses, scenario.robots.radius,
-                                   m.aggregation_gap, m.min_group)
-    return pd.DataFrame({
-        "scenario": result.scenario, "round": result.round_number,
-        "trial": result.trial_ids, "seed": result.seeds,
-        "collected": result.count_at(scenario.run.foraging_time),
-        "collected_final": result.counts[:, -1],
-        "aggregated": np.where(measures_aggregation(scenario), aggregated, np.nan),
-    })
-
-
 def foraging_read_time(scenario: Scenario) -> float:
-    """The time [s] at which :func:`trial_frame`'s ``collected`` is read."""
+    """The time [s] at which the ``collected`` metric is read."""
     return min(scenario.run.foraging_time, scenario.run.duration)
 
 
