@@ -3,6 +3,8 @@ silently is refused at once, naming the key (or option) and what is allowed."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from click.testing import CliRunner
@@ -169,13 +171,23 @@ def test_count_series_grow_into_one_int16_array():
 
 
 # -- memory ----------------------------------------------------------------------------------
-def test_run_memory_counts_every_trial_step_and_the_largest_recording():
+def test_run_memory_counts_every_trial_step_and_robot_and_the_largest_recording():
     sc = resolve("paper-5robots", trials=3, duration=10.0)
     rows = 4 * 3 * 201  # rounds x trials x (steps + 1)
-    assert limits.run_memory(plan([sc])) == rows * limits.COUNT_ROW_BYTES
+    tables = rows * limits.COUNT_ROW_BYTES + 4 * 3 * 5 * limits.ROBOT_ROW_BYTES
+    assert limits.run_memory(plan([sc])) == tables
     recorded = limits.run_memory(plan([sc], RecordRequest.parse("0", every=2)))
     per_robot = limits.RECORD_ROBOT_BYTES + 16 * limits.RECORD_BLOB_BYTES
-    assert recorded - rows * limits.COUNT_ROW_BYTES == 2 * 1 * 100 * 5 * per_robot
+    assert recorded - tables == 2 * 1 * 100 * 5 * per_robot
+
+
+def test_run_memory_counts_a_column_per_further_time_series():
+    sc = resolve("paper-1robot", trials=1, duration=10.0)
+    more = sc.replace(metrics=dataclasses.replace(sc.metrics, report=(
+        "collected", "delivered", "time_to_collect_all")))
+    rows = 4 * 201
+    assert (limits.run_memory(plan([more])) - limits.run_memory(plan([sc]))
+            == rows * limits.SERIES_COLUMN_BYTES)
 
 
 def test_a_run_larger_than_the_memory_available_exits_2_with_the_estimate(monkeypatch,
@@ -183,7 +195,7 @@ def test_a_run_larger_than_the_memory_available_exits_2_with_the_estimate(monkey
     monkeypatch.setattr(limits, "available_memory", lambda: 10 ** 4)
     result = invoke("run", "paper-1robot", "--trials", "1", "--duration", "10",
                     "--out", tmp_path / "out")
-    need = 4 * 201 * limits.COUNT_ROW_BYTES / 1e9
+    need = (4 * 201 * limits.COUNT_ROW_BYTES + 4 * limits.ROBOT_ROW_BYTES) / 1e9
     assert result.exit_code == 2
     assert result.stderr.startswith(f"error: paper-1robot: run: needs about {need:.3g} GB")
     assert "1e-05 GB are available" in result.stderr and "run.duration" in result.stderr

@@ -32,7 +32,6 @@ from . import __version__
 from .errors import ConfigError, ControllerError
 from .limits import check_memory
 from .progress import ProgressBar
-from .task.metrics import trial_frame
 from .recording import RecordRequest, RecordSpec
 from .results import BatchResult
 from .rng import trial_seeds
@@ -216,9 +215,11 @@ def simulate_group(group: Sequence[Batch], progress: Callable[[int], None] | Non
 def manifest(scenarios: Sequence[Scenario], batches: Sequence[Batch],
              record: RecordRequest | None = None) -> dict:
     """The manifest of a run: ``plan`` (the resolved scenarios and what is recorded, enough
-    to re-make the run), every trial's seed, where each scenario's controller came from
-    (``controllers``: route, file, SHA-256, which ``rerun`` checks), where and when it ran."""
+    to re-make the run), every trial's seed, where each scenario's controller and metrics
+    came from (``controllers``, ``metrics``: route, file, SHA-256, which ``rerun`` checks),
+    where and when it ran."""
     from .controllers import controller_origin  # late import: registry needs scenario
+    from .metrics import metric_origins
     return {
         "package": "swarmforage", "version": __version__, "status": "running",
         "started": _now(), "finished": None,
@@ -230,6 +231,7 @@ def manifest(scenarios: Sequence[Scenario], batches: Sequence[Batch],
         "trial_seeds": _trial_seeds(batches),
         "controllers": {s.name: controller_origin(s.controller.name).as_dict()
                         for s in scenarios},
+        "metrics": {s.name: metric_origins(s) for s in scenarios},
     }
 
 
@@ -364,22 +366,30 @@ def reproduce(out: str | Path | None = None, *, variant: str = "code",
 
 def rerun(results_dir: str | Path, out: str | Path, **options) -> Results:
     """Re-make a saved run from its manifest into ``out`` (same scenarios, seeds, settings):
-    every number comes out identical. A controller file that is gone or changed since the
-    run (its SHA-256) is refused. Keyword arguments as :func:`run_experiment`."""
+    every number comes out identical. A controller or metric file that is gone or changed
+    since the run (its SHA-256) is refused. Keyword arguments as :func:`run_experiment`."""
     from .controllers import controller_options, plugins
+    from .metrics import build_metrics
     folder = ResultsDir.open(results_dir)
     try:
         record = _record_from_plan(folder.manifest["plan"].get("record"))
         origins = list(folder.manifest.get("controllers", {}).values())
+        metric_origins = {name: list(o) for name, o in
+                          folder.manifest.get("metrics", {}).items()}
     except (KeyError, TypeError, ValueError, AttributeError) as err:
-        raise ResultsDirError(f"{folder.path / MANIFEST}: plan.record or controllers is "
-                              f"damaged ({type(err).__name__}: {err})") from None
+        raise ResultsDirError(f"{folder.path / MANIFEST}: plan.record, controllers or "
+                              f"metrics is damaged ({type(err).__name__}: {err})") from None
     for origin in origins:
         plugins.check_unchanged(origin, f"the run in {folder.path}")
+    for listed in metric_origins.values():
+        for i, origin in enumerate(listed):
+            plugins.check_unchanged(origin, f"the run in {folder.path}",
+                                    f"metrics.report[{i}]")
     scenarios = list(folder.scenarios.values())
     for sc in scenarios:  # read back unchecked (saved_scenario): check them before running
         try:
             controller_options(sc.controller)
+            build_metrics(sc)
         except ConfigError as err:
             raise err.with_source(str(folder.path / MANIFEST)) from None
     return run_experiment(scenarios, out, record=record, **options)
@@ -401,10 +411,12 @@ def _execute(todo: list[Batch], folder: ResultsDir, workers: int,
              bar: "_ProgressBar", saved: list[Batch]) -> None:
     """Simulate the batches ``todo`` (in groups, :func:`group_batches`) and save each as
     its group finishes (appended to ``saved`` once its files are all written)."""
+    from .metrics import batch_tables
+
     def save(group: tuple[Batch, ...], results: list[BatchResult]) -> None:
         for batch, result in zip(group, results):
             try:
-                trials = trial_frame(result, batch.scenario)
+                tables = batch_tables(result, batch.scenario)
             except Exception as err:
                 kept = result.save(folder.path / BATCHES / f"{batch.key}.result.npz")
                 raise MetricFailed(
@@ -412,8 +424,7 @@ def _execute(todo: list[Batch], folder: ResultsDir, workers: int,
                     f"trials {batch.trials.start}-{batch.trials.stop - 1} failed "
                     f"({type(err).__name__}: {err}); the simulated result is kept in {kept}, "
                     f"and {len(saved)} batches of this run are saved") from err
-            folder.write_batch(batch.key, trials, result.counts_frame(), result.recording,
-                               batch.identity)
+            folder.write_batch(batch.key, tables, result.recording, batch.identity)
             saved.append(batch)
             bar.finished(batch)
 

@@ -29,6 +29,12 @@ class Batch(Protocol):
 #: The counts table, one row a trial and step: 46 bytes a row as a data frame
 #: (scenario, round, trial, time, collected), twice while the batches' tables are joined.
 COUNT_ROW_BYTES = 92
+#: Each further time series (a metric's column of the counts table, e.g. delivered): an
+#: 8-byte value, twice.
+SERIES_COLUMN_BYTES = 16
+#: The robots table, one row a trial and robot: ids (scenario, round, trial, seed, robot)
+#: and a few 8-byte values, twice while joined.
+ROBOT_ROW_BYTES = 2 * (46 + 8 + 8 * 4)
 #: A recorded robot and step without its blobs: pose, wheels, state, proximity.
 RECORD_ROBOT_BYTES = 24 + 8 + 1 + 32
 #: One camera blob slot of a recorded robot and step: valid, 6 float32, colour, source.
@@ -52,10 +58,20 @@ def recording_bytes(batch: Batch) -> int:
 
 
 def run_memory(batches: Sequence[Batch]) -> int:
-    """Estimated peak bytes of a run of ``batches``: every trial's counts table, joined at
-    the end, plus the largest batch's recording (each is saved and dropped in turn)."""
-    rows = sum(len(b.trials) * (_steps(b) + 1) for b in batches)
-    return rows * COUNT_ROW_BYTES + max((recording_bytes(b) for b in batches), default=0)
+    """Estimated peak bytes of a run of ``batches``: every trial's counts table (a column
+    per reported metric's time series) and robots table, joined at the end, plus the
+    largest batch's recording (each is saved and dropped in turn). The events table is
+    left out: a few items' events a trial, unless items respawn quickly."""
+    from .metrics import has_series, metric_classes
+    series = {}
+    for b in batches:
+        if b.scenario.name not in series:
+            series[b.scenario.name] = sum(map(has_series, metric_classes(b.scenario)))
+    counts = sum(len(b.trials) * (_steps(b) + 1) * (
+        COUNT_ROW_BYTES + SERIES_COLUMN_BYTES * max(series[b.scenario.name] - 1, 0))
+        for b in batches)
+    robots = sum(len(b.trials) * b.scenario.robots.count for b in batches) * ROBOT_ROW_BYTES
+    return counts + robots + max((recording_bytes(b) for b in batches), default=0)
 
 
 def available_memory() -> int:
@@ -70,8 +86,8 @@ def check_memory(batches: Sequence[Batch]) -> None:
     if need <= have:
         return
     names = ", ".join(dict.fromkeys(b.scenario.name for b in batches))
-    raise ConfigError("run", f"needs about {need / 1e9:.3g} GB of memory (the count series "
-                      f"of every trial and step, and recordings), but {have / 1e9:.3g} GB "
+    raise ConfigError("run", f"needs about {need / 1e9:.3g} GB of memory (the metrics' "
+                      f"time series of every trial and step, and recordings), but {have / 1e9:.3g} GB "
                       "are available", source=names,
                       allowed="a shorter run.duration, a larger physics.dt, fewer trials "
                       "or rounds, or fewer recorded trials or a larger --record-every")

@@ -102,10 +102,13 @@ class BatchResult:
         """``(T + 1,)`` the simulation's time grid [s]."""
         return np.arange(self.counts.shape[1]) * self.dt
 
+    def grid_index(self, time: float) -> int:
+        """The index of the last grid point not after ``time`` [s] (at most the end)."""
+        return min(int(np.floor(time / self.dt + 1e-9)), self.counts.shape[1] - 1)
+
     def count_at(self, time: float) -> np.ndarray:
         """``(B,)`` disks collected by ``time`` [s] (the last grid point not after it)."""
-        k = min(int(np.floor(time / self.dt + 1e-9)), self.counts.shape[1] - 1)
-        return self.counts[:, k]
+        return self.counts[:, self.grid_index(time)]
 
     def events_frame(self, group_names: tuple[str, ...] | None = None):
         """One row per item event: scenario, round, trial, seed, item, group (its name in
@@ -133,16 +136,6 @@ class BatchResult:
                 "state_names": list(self.state_names)}
         return write_atomic(path, lambda tmp: np.savez_compressed(
             tmp, meta=np.array(json.dumps(meta)), **arrays), ".npz")
-
-    def counts_frame(self):
-        """Long table of the collected-count series: trial, time [s], collected."""
-        import pandas as pd
-        b, t = self.counts.shape
-        return pd.DataFrame({
-            "scenario": self.scenario, "round": self.round_number,
-            "trial": np.repeat(self.trial_ids, t), "time": np.tile(self.times, b),
-            "collected": self.counts.reshape(-1),
-        })
 
 
 #: The fields of :class:`BatchResult` with one entry per trial (first axis).

@@ -3,15 +3,19 @@
 Layout::
 
     manifest.json          what was run: version, resolved scenarios, seeds, times, host,
-                           where each scenario's controller came from ("controllers":
-                           route, file, SHA-256); "status" is "running" until every
-                           trial is saved
-    batches/*.parquet      one trials and one counts file per finished batch (resume unit),
+                           where each scenario's controller and metrics came from
+                           ("controllers", "metrics": route, file, SHA-256); "status" is
+                           "running" until every trial is saved
+    batches/*.parquet      one file per table and finished batch (the resume unit),
     batches/*.json         and its record (identity and checksums), written last
     recordings/*.npz       step-by-step recordings of the trials asked for (``--record``)
-    trials.parquet         one row per trial (written when the run completes)
-    counts.parquet         collected-count time series, one row per trial and time step
-    trials.csv, counts.csv the same as CSV, on request
+    trials.parquet         one row per trial, a column per reported metric (written when
+                           the run completes)
+    robots.parquet         one row per trial and robot, a column per per-robot metric
+    events.parquet         one row per item event: item, group, robot, time, kind
+    counts.parquet         the metrics' time series (collected, delivered), one row per
+                           trial and time step
+    *.csv                  the same as CSV, on request
 
 Every file is written to a hidden temporary file and renamed into place (``os.replace``), so
 an interrupted run never leaves a file that looks complete: a batch counts as finished only
@@ -45,18 +49,22 @@ from .scenario import Scenario, saved_scenario
 MANIFEST = "manifest.json"
 BATCHES = "batches"
 RECORDINGS = "recordings"
-TABLES = ("trials", "counts")
+#: The tables of a run (:mod:`swarmforage.metrics`); a version 2 folder has only
+#: :data:`TABLES_V2`.
+TABLES = ("trials", "robots", "events", "counts")
+TABLES_V2 = ("trials", "counts")
 #: The manifest's marker: a folder is a results folder only if its manifest carries it.
 FORMAT = "swarmforage-results"
 #: 2: the manifest records each scenario's controller origin ("controllers"); a version 1
-#: manifest (without it) is still read.
-FORMAT_VERSION = 2
-READ_VERSIONS = (1, 2)
+#: manifest (without it) is still read. 3: the robots and events tables, and the metrics'
+#: origins ("metrics").
+FORMAT_VERSION = 3
+READ_VERSIONS = (1, 2, 3)
 #: What a run or a sweep writes at the top of its folder: the only names ``--overwrite``
 #: deletes (in the folders, only files with the suffixes we write).
-_OUR_FILES = ("trials.parquet", "counts.parquet", "trials.csv", "counts.csv",
+_OUR_FILES = (*(f"{t}.{ext}" for t in TABLES for ext in ("parquet", "csv")),
               "summary.json", "summary.md")
-_OUR_FOLDERS = (BATCHES, RECORDINGS, "figures", "trials")
+_OUR_FOLDERS = (BATCHES, RECORDINGS, "figures", *TABLES)
 _OUR_SUFFIXES = (".parquet", ".json", ".npz", ".png", ".svg")
 #: A batch that has none of its files: not an error, simply not run yet.
 NOT_SAVED = "not saved"
@@ -139,9 +147,9 @@ class ResultsDir:
                     f"{path} holds a run made with other settings ({key} is {_brief(was)} "
                     f"there, {_brief(asked)} now): resume with the same options, or use "
                     "--overwrite or another --out")
-            _check_same_controllers(path, old, manifest)
+            _check_same_plugins(path, old, manifest)
             status = "complete" if old.get("status") == "complete" else "running"
-            manifest = {**old, "status": status,
+            manifest = {**old, "format_version": FORMAT_VERSION, "status": status,
                         "resumed": [*old.get("resumed", []), manifest["started"]]}
         elif old is not None:
             state = "a complete" if old.get("status") == "complete" else "an unfinished"
@@ -216,16 +224,15 @@ class ResultsDir:
         """Whether batch ``key`` finished and its files are intact (:meth:`batch_problem`)."""
         return self.batch_problem(key, identity) is None
 
-    def write_batch(self, key: str, trials: pd.DataFrame, counts: pd.DataFrame,
+    def write_batch(self, key: str, tables: dict[str, pd.DataFrame],
                     recording: Recording | None = None, identity: Any = None) -> None:
-        """Save one finished batch (and its recording, as ``recordings/KEY.npz``); its
-        record, with ``identity`` and every file's checksum, goes last and marks it
-        finished."""
+        """Save one finished batch's ``tables`` (one frame per name of :data:`TABLES`) and
+        its recording (``recordings/KEY.npz``); its record, with ``identity`` and every
+        file's checksum, goes last and marks it finished."""
         written = []
         if recording is not None:
             written.append(recording.save(self.path / RECORDINGS / f"{key}.npz"))
-        written.append(write_parquet(self.batch_path(key, "counts"), counts))
-        written.append(write_parquet(self.batch_path(key, "trials"), trials))
+        written += [write_parquet(self.batch_path(key, t), tables[t]) for t in TABLES]
         files = {p.relative_to(self.path).as_posix(): _sha256(p) for p in written}
         write_json(self._record_path(key), {"batch": identity, "files": files})
 
@@ -247,17 +254,22 @@ class ResultsDir:
 
     def results(self) -> "Results":
         """The combined tables as a :class:`Results`; a table that cannot be read is a
-        :class:`ResultsDirError` that says how to re-make it."""
-        frames = []
+        :class:`ResultsDirError` that says how to re-make it. A folder written before the
+        robots and events tables has None for them."""
+        frames = {}
+        old = self.manifest.get("format_version", 1) < 3
         for table in TABLES:
             file = self.path / f"{table}.parquet"
+            if old and table not in TABLES_V2:
+                frames[table] = None
+                continue
             try:
-                frames.append(pd.read_parquet(file))
+                frames[table] = pd.read_parquet(file)
             except (OSError, ValueError, pa.ArrowException) as err:
                 raise ResultsDirError(
                     f"{file} cannot be read ({type(err).__name__}: {err}): run the command "
                     "that made it again with --resume to re-make it from the batches") from None
-        return Results(self.path, self.manifest, *frames)
+        return Results(self.path, self.manifest, **frames)
 
     @property
     def scenarios(self) -> dict[str, Scenario]:
@@ -269,18 +281,19 @@ class ResultsDir:
         return self.manifest.get("status") == "complete"
 
 
-def _check_same_controllers(path: Path, old: dict, new: dict) -> None:
-    """Refuse to resume a run whose controller files differ from the ones it started with
-    (a version 1 manifest recorded none: nothing to compare)."""
-    if "controllers" not in old:
-        return
-    diff = first_difference(old["controllers"], new.get("controllers"))
-    if diff is not None:
-        key, was, asked = diff
-        raise ResultsDirError(
-            f"{path} holds a run made with another controller (controllers.{key} is "
-            f"{_brief(was)} there, {_brief(asked)} now): restore the controller's file, or "
-            "use --overwrite or another --out")
+def _check_same_plugins(path: Path, old: dict, new: dict) -> None:
+    """Refuse to resume a run whose controller or metric files differ from the ones it
+    started with (older manifests recorded none: nothing to compare)."""
+    for section, what in (("controllers", "controller"), ("metrics", "metric")):
+        if section not in old:
+            continue
+        diff = first_difference(old[section], new.get(section))
+        if diff is not None:
+            key, was, asked = diff
+            raise ResultsDirError(
+                f"{path} holds a run made with another {what} ({section}.{key} is "
+                f"{_brief(was)} there, {_brief(asked)} now): restore the {what}'s file, or "
+                "use --overwrite or another --out")
 
 
 def _sha256(path: Path) -> str | None:
@@ -346,16 +359,23 @@ class Results:
     """A finished run as data frames: what :func:`~swarmforage.experiment.run_experiment`
     returns and :func:`load_results` reads back.
 
-    - ``trials``: one row per trial: scenario, round, trial, seed, collected (by the
-      foraging time), collected_final (at the end), aggregated (robots in groups at the end)
-    - ``counts``: scenario, round, trial, time [s], collected
+    - ``trials``: one row per trial: scenario, round, trial, seed, a column per reported
+      metric (by default collected by the foraging time, collected_final at the end,
+      aggregated robots in groups at the end; delivered when items are carried)
+    - ``robots``: scenario, round, trial, seed, robot, a column per per-robot metric
+    - ``events``: scenario, round, trial, seed, item, group, robot, time [s], kind
+    - ``counts``: scenario, round, trial, time [s], a column per metric's time series
     - ``manifest``: the run's manifest (``manifest["plan"]`` re-makes it)
+
+    (``robots`` and ``events`` are None for a run saved before they existed.)
     """
 
     path: Path
     manifest: dict
     trials: pd.DataFrame
     counts: pd.DataFrame
+    robots: pd.DataFrame | None = None
+    events: pd.DataFrame | None = None
 
     @cached_property
     def scenarios(self) -> dict[str, Scenario]:
