@@ -1,4 +1,4 @@
-"""The results folder of a sweep: a manifest and one Parquet dataset of per-trial rows.
+"""The results folder of a sweep: a manifest and one Parquet dataset per table.
 
 Layout::
 
@@ -7,12 +7,16 @@ Layout::
                                           "running" until every task is saved and reported
     trials/cell=0003/r1-t0-9-<seeds>.parquet
                                           one file per finished task: its trials' rows
-    tasks/cell=0003/r1-t0-9-<seeds>.json  its record, written after it: the task (cell,
-                                          round, trials, seeds) and the file's SHA-256
+                                          (with the cell's parameters as columns)
+    robots/, events/, counts/             the same per task for the other tables of a run
+                                          (:data:`swarmforage.metrics.TABLES`)
+    tasks/cell=0003/r1-t0-9-<seeds>.json  its record, written after them: the task (cell,
+                                          round, trials, seeds) and each file's SHA-256
     summary.json, summary.md, figures/    the sweep's report
 
-``trials/`` is a Hive-partitioned dataset: ``pandas.read_parquet(folder / "trials")`` reads
-it whole, with ``cell`` from the partition. Every file is written atomically
+Each table's folder is a Hive-partitioned dataset: ``pandas.read_parquet(folder /
+"trials")`` reads it whole, with ``cell`` from the partition (:func:`read_table`); its
+rows are those ``swarmforage run`` writes for the cell's scenario. Every file is written atomically
 (:func:`~swarmforage.storage.write_parquet`). A task counts as finished only when its record
 says it is this task of this sweep and its file still has the recorded checksum
 (:func:`verified`): a truncated, emptied or copied-in file is simulated again, not trusted.
@@ -30,6 +34,7 @@ import pandas as pd
 import pyarrow as pa
 
 from ..experiment import manifest
+from ..metrics import TABLES
 from ..scenario import Scenario
 from ..storage import (MANIFEST, ResultsDir, ResultsDirError, first_difference,
                        plan_scenarios, write_json, write_parquet)
@@ -62,8 +67,8 @@ def sweep_manifest(sweep: Sweep, tasks: list[Task]) -> dict:
     return {**out, "sweep_file": sweep.source}
 
 
-def task_path(folder: Path, task: Task) -> Path:
-    return folder / TRIALS / f"cell={task.cell.index:04d}" / f"{task.name}.parquet"
+def task_path(folder: Path, task: Task, table: str = TRIALS) -> Path:
+    return folder / table / f"cell={task.cell.index:04d}" / f"{task.name}.parquet"
 
 
 def record_path(folder: Path, task: Task) -> Path:
@@ -83,35 +88,49 @@ def _sha256(path: Path) -> str:
 
 
 def verified(folder: Path, task: Task) -> bool:
-    """Whether ``task`` is saved: its record is this task's, and its file has the SHA-256
-    recorded when it was written (anything unreadable is simply not saved)."""
+    """Whether ``task`` is saved: its record is this task's, and each of its files has
+    the SHA-256 recorded when it was written (anything unreadable is simply not saved;
+    a record from before the robots, events and counts tables lists only trials)."""
     try:
         record = json.loads(record_path(folder, task).read_text())
-        path = task_path(folder, task)
-        return (isinstance(record, dict) and record.get("sha256") == _sha256(path)
+        files = record.get("files") if isinstance(record, dict) else None
+        return (isinstance(files, dict) and set(files) == set(TABLES)
+                and all(files[t] == _sha256(task_path(folder, task, t)) for t in TABLES)
                 and {k: record.get(k) for k in _record(task)} == _record(task))
     except (OSError, ValueError):
         return False
 
 
-def write_task(folder: Path, task: Task, rows: pd.DataFrame) -> None:
-    """Save a task's rows, then its record (which makes it count as saved)."""
-    path = write_parquet(task_path(folder, task), rows)
-    write_json(record_path(folder, task), {**_record(task), "rows": len(rows),
-                                           "sha256": _sha256(path)})
+def write_task(folder: Path, task: Task, tables: dict[str, pd.DataFrame]) -> None:
+    """Save a task's tables, then its record (which makes it count as saved)."""
+    paths = {t: write_parquet(task_path(folder, task, t), tables[t]) for t in TABLES}
+    write_json(record_path(folder, task), {**_record(task), "rows": len(tables[TRIALS]),
+                                           "files": {t: _sha256(p) for t, p in paths.items()}})
 
 
-def read_trials(folder: Path) -> pd.DataFrame:
-    """Every saved trial row, ordered by cell, round and trial; ``cell`` as an integer."""
+#: How each table's rows are ordered (after the cell), a run's order.
+_ORDER = {"trials": ["round", "trial"], "robots": ["round", "trial", "robot"],
+          "events": ["round", "trial", "time"], "counts": ["round", "trial", "time"]}
+
+
+def read_table(folder: Path, table: str = TRIALS) -> pd.DataFrame:
+    """Every saved row of ``table`` (:data:`swarmforage.metrics.TABLES`), ordered by cell
+    and as ``swarmforage run`` orders it; ``cell`` as an integer."""
     try:
-        frame = pd.read_parquet(folder / TRIALS)
+        frame = pd.read_parquet(folder / table)
     except (OSError, pa.ArrowException) as err:
-        raise ResultsDirError(f"{folder / TRIALS} holds an unreadable task file ({err}): run "
+        raise ResultsDirError(f"{folder / table} holds an unreadable task file ({err}): run "
                               "the same `swarmforage sweep` command again to simulate it "
                               "again") from None
     frame["cell"] = frame["cell"].astype("int64")
     columns = ["cell", *(c for c in frame.columns if c != "cell")]
-    return frame[columns].sort_values(["cell", "round", "trial"], ignore_index=True)
+    return frame[columns].sort_values(["cell", *_ORDER[table]], ignore_index=True,
+                                      kind="stable")
+
+
+def read_trials(folder: Path) -> pd.DataFrame:
+    """Every saved trial row, ordered by cell, round and trial (:func:`read_table`)."""
+    return read_table(folder, TRIALS)
 
 
 def is_sweep_folder(path: Path) -> bool:
@@ -124,11 +143,24 @@ def is_sweep_folder(path: Path) -> bool:
 
 @dataclass
 class SweepResults:
-    """A finished sweep as data: the manifest and ``trials`` (:func:`read_trials`)."""
+    """A finished sweep as data: the manifest and ``trials`` (:func:`read_trials`); the
+    other tables are read when first asked for (:func:`read_table`)."""
 
     path: Path
     manifest: dict
     trials: pd.DataFrame
+
+    @cached_property
+    def robots(self) -> pd.DataFrame:
+        return read_table(self.path, "robots")
+
+    @cached_property
+    def events(self) -> pd.DataFrame:
+        return read_table(self.path, "events")
+
+    @cached_property
+    def counts(self) -> pd.DataFrame:
+        return read_table(self.path, "counts")
 
     @property
     def plan(self) -> dict:

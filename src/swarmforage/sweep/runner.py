@@ -28,7 +28,7 @@ from .cluster import dask_client
 from .dataset import (SweepResults, open_folder, read_trials, sweep_manifest, task_path,
                       verified, write_task)
 from .spec import Sweep, load_sweep
-from .tasks import Task, plan_tasks, plugin_source, run_task, task_rows
+from .tasks import Task, plan_tasks, plugin_sources, run_task, task_rows
 
 if TYPE_CHECKING:
     from distributed import Client, Future
@@ -132,18 +132,20 @@ def dashboard_text(client: Client, scheduler: str | None, dashboard: bool) -> st
 
 def _execute(client: Client, todo: list[Task], folder: Path, outcome: SweepRun,
              bar: "_SweepBar") -> None:
-    """Submit ``todo`` (each with its controller file's text, if it names one) and save
-    each result as it arrives; record the failures."""
+    """Submit ``todo`` (each with the texts of the controller and metric files it names)
+    and save each result as it arrives; record the failures."""
     from distributed import as_completed
-    one_each = {t.batch.scenario.controller.name: t.batch for t in todo}
-    sources = {name: plugin_source(batch) for name, batch in one_each.items()}
-    futures = {client.submit(run_task, t.batch, sources[t.batch.scenario.controller.name],
+    one_each = {_plugins(t): t.batch for t in todo}
+    sources = {names: plugin_sources(batch) for names, batch in one_each.items()}
+    futures = {client.submit(run_task, t.batch, sources[_plugins(t)],
                              key=f"swarmforage-{t.cell.index}-{t.name}"): t for t in todo}
     with bar:
         for future in as_completed(futures):
             task = futures.pop(future)
             if future.status == "finished":
-                write_task(folder, task, task_rows(task, future.result()))
+                tables = future.result()
+                write_task(folder, task, {**tables,
+                                          "trials": task_rows(task, tables["trials"])})
                 outcome.ran += 1
             else:
                 failure = TaskFailure(task, _traceback(future))
@@ -151,6 +153,12 @@ def _execute(client: Client, todo: list[Task], folder: Path, outcome: SweepRun,
                 bar.console.print(f"[red]{failure}[/]", markup=True, highlight=False)
             bar.finished(task)
             future.release()
+
+
+def _plugins(task: Task) -> tuple:
+    """What decides a task's plugin files: its controller's and metrics' names."""
+    sc = task.batch.scenario
+    return sc.controller.name, sc.metrics.report
 
 
 def _traceback(future: Future) -> str:

@@ -17,7 +17,7 @@ import pandas as pd
 
 from ..controllers.plugins import PluginSource, provide, source_of
 from ..experiment import Batch, plan, simulate_batch
-from ..task.metrics import trial_frame
+from .. import metrics
 from .spec import Cell, Sweep
 
 
@@ -52,23 +52,26 @@ def plan_tasks(sweep: Sweep) -> list[Task]:
     return [Task(cell, batch) for cell in sweep.cells for batch in plan([cell.scenario])]
 
 
-def plugin_source(batch: Batch) -> PluginSource | None:
-    """The text of the batch's controller file, if it names one: the worker may not have
-    the file, so the task carries it (workers import the other routes themselves)."""
-    return source_of(batch.scenario.controller.name)
+def plugin_sources(batch: Batch) -> tuple[PluginSource, ...]:
+    """The texts of the batch's controller and metric files, those it names: the worker
+    may not have them, so the task carries them (workers import the other routes
+    themselves)."""
+    own = source_of(batch.scenario.controller.name)
+    return (*(() if own is None else (own,)), *metrics.sources(batch.scenario))
 
 
-def run_task(batch: Batch, source: PluginSource | None = None) -> pd.DataFrame:
-    """What a worker runs: the per-trial rows of one batch (a few hundred bytes a trial,
-    so the client gathers them and workers need no access to the results folder).
-    ``source``: the controller file (:func:`plugin_source`), checked and imported here."""
-    if source is not None:
+def run_task(batch: Batch, sources: tuple[PluginSource, ...] = ()) -> dict[str, pd.DataFrame]:
+    """What a worker runs: the tables of one batch (:func:`swarmforage.metrics.batch_tables`,
+    small enough that the client gathers them and workers need no access to the results
+    folder). ``sources``: the plugin files (:func:`plugin_sources`), checked and imported
+    here."""
+    for source in sources:
         provide(source)
-    return trial_frame(simulate_batch(batch), batch.scenario)
+    return metrics.batch_tables(simulate_batch(batch), batch.scenario)
 
 
 def task_rows(task: Task, frame: pd.DataFrame) -> pd.DataFrame:
-    """``frame`` (from :func:`run_task`) with the cell's parameters as columns named by
-    their scenario keys (lists and tables as JSON text)."""
+    """A trials ``frame`` (from :func:`run_task`) with the cell's parameters as columns
+    named by their scenario keys (lists and tables as JSON text)."""
     return frame.assign(**{key: value if np.isscalar(value) else json.dumps(value)
                            for key, value in task.cell.params.items()})
