@@ -432,6 +432,38 @@ def controllers(name: str | None) -> None:
         click.echo()
 
 
+# -- metrics -----------------------------------------------------------------------------
+@main.command(short_help="Registered metrics and their options.")
+@click.argument("name", required=False)
+@_user_errors
+def metrics(name: str | None) -> None:
+    """The built-in metrics and those installed packages provide (or metric NAME, which
+    may also be FILE.py:Class or package.module:Class): help text, unit, source, options.
+
+    A scenario lists what it reports in metrics.report and their options in
+    [metrics.options.NAME]. [trial] metrics are a column of trials.parquet, [robots] also
+    of robots.parquet, [series] also of counts.parquet. Your own metric: docs/worlds.md.
+    """
+    from .metrics import KIND, get_metric, has_robots, has_series, installed, metric_names
+    from .controllers import plugins
+    from .schema import describe
+    packaged = plugins.entry_points(KIND)
+    for n in [name] if name else [*metric_names(), *installed()]:
+        cls = get_metric(n)
+        doc = inspect.getdoc(cls) or ""
+        found = packaged.get(n) if n in installed() else None
+        where = "" if found is None else (
+            f" (from the package {getattr(found.dist, 'name', '?')}: {found.value})")
+        tables = "".join(f" [{t}]" for t, on in (("trial", True), ("robots", has_robots(cls)),
+                                                 ("series", has_series(cls))) if on)
+        about = ", ".join(x for x in (f"unit: {cls.unit}" if cls.unit else "",
+                                      f"source: {cls.source}" if cls.source else "") if x)
+        click.echo(click.style(n, bold=True) + tables + where + f": {doc}"
+                   + (f" ({about})" if about else "") + "\n")
+        _print_keys(describe(cls.Options), prefix=f"metrics.options.{cls.name}.")
+        click.echo()
+
+
 for _command in (*VIEWER_COMMANDS, lua_check):  # replay, animate, watch; lua-check SCRIPT
     main.add_command(_command)
 

@@ -13,7 +13,11 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
-from .task.metrics import foraging_read_time, measures_aggregation, round_stats
+import math
+
+import numpy as np
+
+from .task.metrics import round_stats
 from .scenario import Scenario
 from .storage import Results, write_json, write_text
 
@@ -27,24 +31,64 @@ INTERVAL_NOTE = ("Std is the sample standard deviation (n − 1). The paper's \"
 
 
 CLIPPED_NOTE = ("† mean ± std reaches past what the metric can be: shown clipped to "
-                "{low:g} – {high:g}.")
+                "{low} – {high}.")
 ONE_TRIAL_NOTE = "– one trial: no standard deviation."
 
 
-def _metrics(scenario: Scenario) -> dict[str, tuple[str, float, int]]:
-    """The metrics reported for ``scenario``: column -> (what it counts and when, the time
-    it is read at [s], the largest value it can take). A lone robot has no aggregation
-    metric at all (not 0)."""
-    out = {"collected": ("disks collected by", foraging_read_time(scenario),
-                         scenario.disks.n)}
-    if measures_aggregation(scenario):
-        out["aggregated"] = (f"robots in a group of ≥ {scenario.metrics.min_group} at",
-                             scenario.run.duration, scenario.robots.count)
+def _metrics(scenario: Scenario, columns: Sequence[str]
+             ) -> dict[str, tuple[str, float | None, list[float] | None]]:
+    """The metrics the summary shows for ``scenario`` among the trials table's
+    ``columns``: column -> (what it counts and when, the time it is read at [s] or None,
+    its possible range or None). A built-in says this itself (and whether it is shown: a
+    lone robot has no aggregation metric at all, not 0); a user's metric is shown by its
+    column's name, without importing its code to read results."""
+    from .metrics import ID_COLUMNS, get_metric, metric_names
+    from .schema import from_mapping
+    out = {}
+    for column in columns:
+        if column in ID_COLUMNS:
+            continue
+        if column not in metric_names():
+            out[column] = (column, None, None)
+            continue
+        cls = get_metric(column)
+        metric = cls(from_mapping(cls.Options, scenario.metrics.options.get(column, {}),
+                                  f"metrics.options.{column}"), scenario)
+        if metric.summarised():
+            label, read_at = metric.label()
+            bounds = metric.bounds()
+            out[column] = (label, read_at, None if bounds is None else [
+                _number(b) for b in bounds])
     return out
 
 
+def _reported_columns(scenario: Scenario, trials) -> list[str]:
+    """The trials table's columns ``scenario`` reports: its built-in metrics by name, and
+    the other columns that hold values for it (a user's metric's column is its class's
+    name, which reading results does not import)."""
+    from .metrics import metric_names, reported_names
+    names = set(reported_names(scenario))
+    return [c for c in trials.columns if (c in names and c in metric_names())
+            or (c not in metric_names() and trials[c].notna().any())]
+
+
+def _number(value: float) -> float | int | None:
+    """A value as JSON: an integer when it is one, None for NaN or infinity."""
+    value = float(value)
+    if not math.isfinite(value):
+        return None
+    return int(value) if value.is_integer() else value
+
+
 def _stats(values) -> dict:
-    """:func:`round_stats` as JSON; one trial has no std, so std and mean ± std are null."""
+    """:func:`round_stats` of the finite ``values`` as JSON (a trial without a value, a
+    NaN, is left out of ``n``); one value has no std, so std and mean ± std are null, and
+    no values have no statistics."""
+    values = np.asarray(values, dtype=np.float64)
+    values = values[np.isfinite(values)]
+    if values.size == 0:
+        return {"n": 0, "mean": None, "std": None, "low": None, "high": None, "p16": None,
+                "p84": None}
     stats = round_stats(values).as_dict()
     if stats["n"] < 2:
         stats.update(std=None, low=None, high=None)
@@ -58,27 +102,30 @@ def summary(results: Results) -> dict:
     out = []
     for name, scenario in results.scenarios.items():
         trials = results.trials[results.trials["scenario"] == name]
-        metrics = _metrics(scenario)
+        metrics = _metrics(scenario, _reported_columns(scenario, trials))
         rounds = []
         for r, group in trials.groupby("round", sort=True):
             group = group.sort_values("trial")
             entry: dict = {"round": int(r)}
             for column in metrics:
                 values = group[column].to_numpy()
-                entry[column] = {"values": [int(v) for v in values], **_stats(values)}
+                entry[column] = {"values": [_number(v) for v in values], **_stats(values)}
             rounds.append(entry)
         out.append({"scenario": name, "robots": scenario.robots.count,
-                    "metrics": {column: {"label": label, "read_at": t, "bounds": [0, top]}
-                                for column, (label, t, top) in metrics.items()},
+                    "metrics": {column: {"label": label, "read_at": t, "bounds": bounds}
+                                for column, (label, t, bounds) in metrics.items()},
                     "rounds": rounds})
     return {"seed": results.manifest["plan"]["seed"], "scenarios": out}
 
 
-def _range(stats: dict, bounds: list[int]) -> tuple[str, bool]:
-    """The mean ± std range as shown, clipped to ``bounds``, and whether it was clipped."""
+def _range(stats: dict, bounds: list | None) -> tuple[str, bool]:
+    """The mean ± std range as shown, clipped to ``bounds`` (None: no bound, as is a
+    None end), and whether it was clipped."""
     if stats["std"] is None:
         return "–", False
-    low, high = max(stats["low"], bounds[0]), min(stats["high"], bounds[1])
+    low_end, high_end = bounds or (None, None)
+    low = stats["low"] if low_end is None else max(stats["low"], low_end)
+    high = stats["high"] if high_end is None else min(stats["high"], high_end)
     clipped = (low, high) != (stats["low"], stats["high"])
     return f"{low:.1f} – {high:.1f}" + (" †" if clipped else ""), clipped
 
@@ -89,19 +136,28 @@ def tables(summary_data: dict) -> list[tuple[str, list[tuple[str, ...]], list[st
     out = []
     for sc in summary_data["scenarios"]:
         for column, info in sc["metrics"].items():
-            title = f"{sc['scenario']}: {info['label']} t = {info['read_at']:g} s"
+            at = "" if info["read_at"] is None else f" t = {info['read_at']:g} s"
+            title = f"{sc['scenario']}: {info['label']}{at}"
             rows, clipped, single = [], False, False
             for r in sc["rounds"]:
                 s = r[column]
                 shown, cut = _range(s, info["bounds"])
                 clipped, single = clipped or cut, single or s["std"] is None
+                if s["n"] == 0:  # no trial has a value (time_to_collect_all: never)
+                    rows.append((str(r["round"]), "0", "–", "–", "–", "–"))
+                    continue
                 rows.append((str(r["round"]), str(s["n"]), f"{s['mean']:.2f}",
                              "–" if s["std"] is None else f"{s['std']:.2f}", shown,
                              f"{s['p16']:.1f} – {s['p84']:.1f}"))
-            notes = ([CLIPPED_NOTE.format(low=info["bounds"][0], high=info["bounds"][1])]
+            notes = ([CLIPPED_NOTE.format(low=_end(info["bounds"][0], "-∞"),
+                                          high=_end(info["bounds"][1], "∞"))]
                      if clipped else []) + ([ONE_TRIAL_NOTE] if single else [])
             out.append((title, rows, notes))
     return out
+
+
+def _end(bound: float | None, infinite: str) -> str:
+    return infinite if bound is None else f"{bound:g}"
 
 
 def markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
