@@ -27,8 +27,8 @@ from swarmforage.experiment import run_experiment
 from swarmforage.task.metrics import aggregated_robots
 from swarmforage.recording import RecordRequest
 from swarmforage.scenario import scenario_from_dict
-from swarmforage.storage import (MANIFEST, ResultsDir, ResultsDirError, load_results,
-                                 write_json, write_parquet, write_text)
+from swarmforage.storage import (MANIFEST, TABLES, ResultsDir, ResultsDirError,
+                                 load_results, write_json, write_parquet, write_text)
 
 #: Two one-trial rounds of two robots, half a second each: the smallest run with batches.
 TINY = {"name": "tiny", "arena": {"side": 1.2},
@@ -120,7 +120,7 @@ def test_overwrite_refuses_a_folder_whose_manifest_is_not_ours(tmp_path):
 def test_overwrite_removes_only_the_names_a_run_writes(tmp_path):
     folder = ResultsDir.create(tmp_path, _manifest())
     frame = pd.DataFrame({"x": [1]})
-    folder.write_batch("b", frame, frame)
+    folder.write_batch("b", dict.fromkeys(TABLES, frame))
     write_parquet(tmp_path / "trials.parquet", frame)
     write_text(tmp_path / "summary.md", "# results")
     user = [tmp_path / "notes.txt", tmp_path / "figures" / "mine.txt",
@@ -298,7 +298,7 @@ def test_result_files_follow_the_umask(tmp_path, umask):
     try:
         folder = ResultsDir.create(tmp_path / "run", _manifest())
         frame = pd.DataFrame({"x": [1]})
-        folder.write_batch("b", frame, frame)
+        folder.write_batch("b", dict.fromkeys(TABLES, frame))
         write_json(tmp_path / "run" / "extra.json", {"a": 1})
     finally:
         os.umask(old)

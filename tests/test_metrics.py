@@ -1,4 +1,5 @@
-"""Metrics: the aggregation criterion, the per-round statistics, the per-trial table."""
+"""Metrics: the aggregation criterion, the per-round statistics, the per-trial table
+(the built-ins one by one: test_metric_plugins.py)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from swarmforage.task.metrics import aggregated_robots, mean_std, round_stats, trial_frame
+from swarmforage.metrics import batch_tables
+from swarmforage.task.metrics import aggregated_robots, mean_std, round_stats
 from swarmforage.results import BatchResult
 
 R = 0.037
@@ -78,9 +80,11 @@ def test_one_trial_has_zero_spread():
     assert mean.tolist() == [1, 2, 3] and std.tolist() == [0, 0, 0]
 
 
-def test_trial_frame_reads_the_foraging_total_on_the_time_grid(make_result):
+def test_the_trials_table_reads_the_foraging_total_on_the_time_grid(make_result):
     result, scenario = make_result
-    frame = trial_frame(result, scenario)
+    frame = batch_tables(result, scenario)["trials"]
+    assert list(frame.columns) == ["scenario", "round", "trial", "seed", "collected",
+                                   "collected_final", "aggregated"]
     assert frame["trial"].tolist() == [4, 5]
     assert frame["collected"].tolist() == [2, 1]        # at 0.1 s (foraging_time)
     assert frame["collected_final"].tolist() == [3, 1]  # at the end
@@ -97,7 +101,7 @@ def make_result():
     poses = np.array([[[0, 0, 0], [0.1, 0, 0]], [[0, 0, 0], [0.5, 0, 0]]])
     result = BatchResult(scenario="custom", round_number=1, seeds=np.array([11, 12]),
                          trial_ids=np.array([4, 5]), dt=0.05, counts=counts,
-                         disks_xy=np.zeros((2, 0, 2)), collected_by=np.zeros((2, 0)),
-                         collected_step=np.zeros((2, 0)), final_poses=poses,
+                         disks_xy=np.zeros((2, 0, 2)), collected_by=np.zeros((2, 0), int),
+                         collected_step=np.zeros((2, 0), int), final_poses=poses,
                          final_state=np.zeros((2, 2)), state_names=("run",))
     return result, scenario

@@ -7,8 +7,9 @@ import json
 import pandas as pd
 import pytest
 
-from swarmforage.storage import (MANIFEST, ResultsDir, ResultsDirError, first_difference,
-                                 load_results, slug, write_atomic, write_text)
+from swarmforage.storage import (MANIFEST, TABLES, ResultsDir, ResultsDirError,
+                                 first_difference, load_results, slug, write_atomic,
+                                 write_text)
 
 
 def _manifest(trials: int = 2) -> dict:
@@ -56,7 +57,7 @@ def test_resume_needs_the_same_plan_and_names_the_difference(tmp_path):
 def test_overwrite_starts_again_and_resume_removes_stale_temporaries(tmp_path):
     folder = ResultsDir.create(tmp_path, _manifest())
     frame = pd.DataFrame({"x": [1]})
-    folder.write_batch("b", frame, frame)
+    folder.write_batch("b", dict.fromkeys(TABLES, frame))
     stale = folder.batch_path("b", "trials").with_name(
         ".b.trials.parquet.swarmforage-tmp-0123456789ab")  # a killed write_atomic's
     stale.write_text("half")
@@ -68,7 +69,7 @@ def test_overwrite_starts_again_and_resume_removes_stale_temporaries(tmp_path):
 def test_a_batch_without_its_trials_file_is_not_finished(tmp_path):
     folder = ResultsDir.create(tmp_path, _manifest())
     frame = pd.DataFrame({"x": [1]})
-    folder.write_batch("b", frame, frame)
+    folder.write_batch("b", dict.fromkeys(TABLES, frame))
     folder.batch_path("b", "trials").unlink()  # killed between the two writes
     assert not folder.has_batch("b")
 
