@@ -21,7 +21,7 @@ from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from swarmforage import experiment
+from swarmforage import experiment, metrics
 from swarmforage.cli import main
 from swarmforage.experiment import run_experiment
 from swarmforage.task.metrics import aggregated_robots
@@ -230,7 +230,7 @@ def test_a_failing_metric_keeps_the_simulated_result(tmp_path, monkeypatch):
     def fails(*args):
         raise MemoryError("no room")
 
-    monkeypatch.setattr(experiment, "trial_frame", fails)
+    monkeypatch.setattr(metrics, "batch_tables", fails)
     with pytest.raises(experiment.MetricFailed, match="no room.*kept in") as err:
         _run(tmp_path / "run")
     kept = Path(str(err.value).split("kept in ")[1].split(",")[0])
@@ -304,7 +304,7 @@ def test_result_files_follow_the_umask(tmp_path, umask):
         os.umask(old)
     files = [p for p in (tmp_path / "run").rglob("*") if p.is_file()]
     assert {p.stat().st_mode & 0o777 for p in files} == {0o666 & ~umask}
-    assert len(files) == 5  # manifest, extra.json, the batch's two tables and its record
+    assert len(files) == 3 + len(TABLES)  # manifest, extra.json, the batch's tables, record
 
 
 def test_recordings_follow_the_umask(tmp_path):

@@ -269,3 +269,6 @@ def test_a_sweep_writes_the_same_tables_as_run(tmp_path):
         mine = getattr(ran, table)
         assert len(mine) > 0 and list(swept.columns) == list(mine.columns)
         pd.testing.assert_frame_equal(swept, mine, check_exact=True)
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert list(summary["metrics"])[3:] == ["time_to_collect_all", "spread"]
+    assert summary["cells"][0]["spread"]["mean"] == pytest.approx(ran.trials["spread"].mean())

@@ -5,7 +5,9 @@ Per trial (:func:`metric_frame`), from the rows of the dataset and the cell's sc
 - ``collected``: disks collected by the foraging time (``run.foraging_time``, 60 s);
 - ``rate_per_robot``: that, per robot and minute of foraging, where interference shows;
 - ``aggregated_fraction``: the fraction of robots in a group at the end (NaN for a cell
-  with fewer robots than ``metrics.min_group``, where it means nothing).
+  with fewer robots than ``metrics.min_group``, where it means nothing);
+- every other per-trial metric the cells report (``metrics.report``: delivered,
+  time_to_collect_all, a user's metric), by its column.
 
 Per cell, :class:`~swarmforage.task.metrics.RoundStats` of each, rendered as a rich table, as
 Markdown (``summary.md``) and as JSON (``summary.json``; ``swarmforage report --json``).
@@ -20,12 +22,15 @@ import pandas as pd
 from rich.console import Console
 from rich.table import Table
 
+from ..metrics import ID_COLUMNS, get_metric, help_text, metric_names
 from ..task.metrics import foraging_read_time, measures_aggregation, round_stats
 from ..report import FIGURES, markdown_table
 from ..storage import write_json, write_text
 from .dataset import SweepResults
 
 METRICS = ("collected", "rate_per_robot", "aggregated_fraction")
+#: The trials table's columns behind :data:`METRICS`, not shown again as reported metrics.
+_STUDY_COLUMNS = ("collected", "collected_final", "aggregated")
 #: Short column titles; :func:`metric_labels` says what each counts.
 TITLES = {"collected": "Collected", "rate_per_robot": "Per robot per min",
           "aggregated_fraction": "Aggregated fraction"}
@@ -44,8 +49,16 @@ def metric_frame(results: SweepResults) -> pd.DataFrame:
         aggregated_fraction=(results.trials["aggregated"] / robots).where(grouped))
 
 
+def other_metrics(results: SweepResults) -> list[str]:
+    """The reported per-trial metrics beyond the study's: the trials table's columns that
+    are neither ids, the sweep's parameters nor :data:`METRICS`' own."""
+    skip = {*ID_COLUMNS, *_STUDY_COLUMNS, *results.plan["axes"]}
+    return [c for c in results.trials.columns if c not in skip]
+
+
 def metric_labels(results: SweepResults) -> dict[str, str]:
-    """What each metric counts, with its read time when every cell reads it at one time."""
+    """What each metric counts, with its read time when every cell reads it at one time;
+    the other reported metrics by their help text (a user's by its column)."""
     scenarios = list(results.scenarios.values())
     reads = {foraging_read_time(s) for s in scenarios}
     ends = {s.run.duration for s in scenarios}
@@ -54,7 +67,9 @@ def metric_labels(results: SweepResults) -> dict[str, str]:
     group = min(s.metrics.min_group for s in scenarios)
     return {"collected": f"disks collected by {read}",
             "rate_per_robot": f"disks per robot per minute, by {read}",
-            "aggregated_fraction": f"fraction of robots in a group of ≥ {group} at {end}"}
+            "aggregated_fraction": f"fraction of robots in a group of ≥ {group} at {end}",
+            **{c: help_text(get_metric(c)) if c in metric_names() else c
+               for c in other_metrics(results)}}
 
 
 def summary(results: SweepResults) -> dict:
@@ -65,7 +80,7 @@ def summary(results: SweepResults) -> dict:
     for cell in results.plan["cells"]:
         rows = frame[frame["cell"] == cell["cell"]]
         stats = {}
-        for metric in METRICS:
+        for metric in (*METRICS, *other_metrics(results)):
             values = rows[metric].dropna().to_numpy()
             stats[metric] = round_stats(values).as_dict() if values.size else None
         cells.append({"cell": cell["cell"], "params": cell["params"], "trials": len(rows),
@@ -85,10 +100,13 @@ def _mean_std(stats: dict | None, digits: int) -> str:
 
 def table(summary_data: dict) -> tuple[list[str], list[list[str]]]:
     """Header and rows of the summary table: cell, axis values, trials, metrics."""
-    header = ["Cell", *summary_data["axes"], "Trials", *(TITLES[m] for m in METRICS)]
+    others = [m for m in summary_data["metrics"] if m not in METRICS]
+    header = ["Cell", *summary_data["axes"], "Trials",
+              *(TITLES.get(m, m) for m in (*METRICS, *others))]
     rows = [[str(c["cell"]), *(str(c["params"][a]) for a in summary_data["axes"]),
              str(c["trials"]), _mean_std(c["collected"], 1),
-             _mean_std(c["rate_per_robot"], 2), _mean_std(c["aggregated_fraction"], 2)]
+             _mean_std(c["rate_per_robot"], 2), _mean_std(c["aggregated_fraction"], 2),
+             *(_mean_std(c[m], 2) for m in others)]
             for c in summary_data["cells"]]
     return header, rows
 
@@ -105,7 +123,8 @@ def print_summary(summary_data: dict, console: Console) -> None:
 
 def legend(summary_data: dict) -> str:
     """What the metric columns count, and the statistics shown."""
-    return ("; ".join(f"{TITLES[m]}: {summary_data['metrics'][m]}" for m in METRICS)
+    return ("; ".join(f"{TITLES.get(m, m)}: {label}"
+                      for m, label in summary_data["metrics"].items())
             + ". Mean ± sample standard deviation (n − 1) over each cell's trials.")
 
 
