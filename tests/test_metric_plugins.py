@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -19,32 +20,10 @@ from swarmforage.metrics import batch_tables, build_metrics, default_names
 from swarmforage.results import COLLECTED, DELIVERED, PICKED_UP, BatchResult, Events
 from swarmforage.scenario import load_scenario, scenario_from_dict
 
-SPREAD = '''\
-from dataclasses import dataclass
-
-import numpy as np
-
-from swarmforage.metrics import Metric
-from swarmforage.schema import option
-
-
-class Spread(Metric):
-    """Mean distance [m] of the robots from the arena's centre at the end."""
-
-    name = "spread"
-    unit = "m"
-
-    @dataclass(frozen=True)
-    class Options:
-        power: float = option(1.0, low=0.5, high=4.0, help="mean of distance ** power")
-
-    def trial(self, result):
-        d = np.hypot(result.final_poses[..., 0], result.final_poses[..., 1])
-        return (d ** self.options.power).mean(axis=1)
-
-    def robots(self, result):
-        return np.hypot(result.final_poses[..., 0], result.final_poses[..., 1])
-'''
+#: docs/worlds.md's example metric, run as the page shows it.
+SPREAD = re.search(r"```python\n(.*?)```",
+                   (Path(__file__).parents[1] / "docs" / "worlds.md").read_text(),
+                   re.S)[1]
 
 SMALL = """\
 name = "small"

@@ -159,7 +159,8 @@ def test_a_sweep_larger_than_the_memory_available_exits_2_with_the_estimate(tmp_
     from swarmforage import limits
     monkeypatch.setattr(limits, "available_memory", lambda: 10 ** 3)
     result = invoke("sweep", write_sweep(tmp_path, SMALL), "--out", tmp_path / "o")
-    need = 4 * 21 * limits.COUNT_ROW_BYTES / 1e9  # 4 one-trial tasks of 20 steps and t = 0
+    # 4 one-trial tasks of 20 steps and t = 0; their robots: 1 + 1 + 2 + 2
+    need = (4 * 21 * limits.COUNT_ROW_BYTES + 6 * limits.ROBOT_ROW_BYTES) / 1e9
     assert result.exit_code == 2
     assert f"run: needs about {need:.3g} GB" in result.stderr, result.stderr
     assert not (tmp_path / "o").exists()
