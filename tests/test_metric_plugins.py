@@ -23,7 +23,7 @@ from swarmforage.scenario import load_scenario, scenario_from_dict
 #: docs/worlds.md's example metric, run as the page shows it.
 SPREAD = re.search(r"```python\n(.*?)```",
                    (Path(__file__).parents[1] / "docs" / "worlds.md").read_text(),
-                   re.S)[1]
+                   re.DOTALL)[1]
 
 SMALL = """\
 name = "small"

@@ -7,18 +7,16 @@ terminal), Markdown (``summary.md``) and JSON (``summary.json``, and ``--json`` 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
 from rich.console import Console
 from rich.table import Table
 
-import math
-
-import numpy as np
-
-from .task.metrics import round_stats
 from .scenario import Scenario
+from .task.metrics import round_stats
 from .storage import Results, write_json, write_text
 
 FIGURES = "figures"

@@ -21,8 +21,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..controllers.plugins import PluginKind
 from ..controllers import plugins
+from ..controllers.plugins import PluginKind
 from ..errors import ConfigError
 from ..results import BatchResult
 from ..scenario import Scenario
