@@ -458,8 +458,9 @@ def metrics(name: str | None) -> None:
                                                  ("series", has_series(cls))) if on)
         about = ", ".join(x for x in (f"unit: {cls.unit}" if cls.unit else "",
                                       f"source: {cls.source}" if cls.source else "") if x)
-        click.echo(click.style(n, bold=True) + tables + where + f": {doc}"
-                   + (f" ({about})" if about else "") + "\n")
+        click.echo(click.style(n, bold=True) + tables + where + f": {doc}")
+        if about:
+            click.echo(f"    ({about})")
         _print_keys(describe(cls.Options), prefix=f"metrics.options.{cls.name}.")
         click.echo()
 
