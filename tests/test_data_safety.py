@@ -21,14 +21,14 @@ from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from swarmforage import experiment
+from swarmforage import experiment, metrics
 from swarmforage.cli import main
 from swarmforage.experiment import run_experiment
 from swarmforage.task.metrics import aggregated_robots
 from swarmforage.recording import RecordRequest
 from swarmforage.scenario import scenario_from_dict
-from swarmforage.storage import (MANIFEST, ResultsDir, ResultsDirError, load_results,
-                                 write_json, write_parquet, write_text)
+from swarmforage.storage import (MANIFEST, TABLES, ResultsDir, ResultsDirError,
+                                 load_results, write_json, write_parquet, write_text)
 
 #: Two one-trial rounds of two robots, half a second each: the smallest run with batches.
 TINY = {"name": "tiny", "arena": {"side": 1.2},
@@ -120,7 +120,7 @@ def test_overwrite_refuses_a_folder_whose_manifest_is_not_ours(tmp_path):
 def test_overwrite_removes_only_the_names_a_run_writes(tmp_path):
     folder = ResultsDir.create(tmp_path, _manifest())
     frame = pd.DataFrame({"x": [1]})
-    folder.write_batch("b", frame, frame)
+    folder.write_batch("b", dict.fromkeys(TABLES, frame))
     write_parquet(tmp_path / "trials.parquet", frame)
     write_text(tmp_path / "summary.md", "# results")
     user = [tmp_path / "notes.txt", tmp_path / "figures" / "mine.txt",
@@ -230,7 +230,7 @@ def test_a_failing_metric_keeps_the_simulated_result(tmp_path, monkeypatch):
     def fails(*args):
         raise MemoryError("no room")
 
-    monkeypatch.setattr(experiment, "trial_frame", fails)
+    monkeypatch.setattr(metrics, "batch_tables", fails)
     with pytest.raises(experiment.MetricFailed, match="no room.*kept in") as err:
         _run(tmp_path / "run")
     kept = Path(str(err.value).split("kept in ")[1].split(",")[0])
@@ -298,13 +298,13 @@ def test_result_files_follow_the_umask(tmp_path, umask):
     try:
         folder = ResultsDir.create(tmp_path / "run", _manifest())
         frame = pd.DataFrame({"x": [1]})
-        folder.write_batch("b", frame, frame)
+        folder.write_batch("b", dict.fromkeys(TABLES, frame))
         write_json(tmp_path / "run" / "extra.json", {"a": 1})
     finally:
         os.umask(old)
     files = [p for p in (tmp_path / "run").rglob("*") if p.is_file()]
     assert {p.stat().st_mode & 0o777 for p in files} == {0o666 & ~umask}
-    assert len(files) == 5  # manifest, extra.json, the batch's two tables and its record
+    assert len(files) == 3 + len(TABLES)  # manifest, extra.json, the batch's tables, record
 
 
 def test_recordings_follow_the_umask(tmp_path):

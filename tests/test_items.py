@@ -59,7 +59,7 @@ def test_a_robot_driving_over_a_carry_item_picks_it_up_and_carries_it():
         sim.act(forward)
         np.testing.assert_array_equal(s.disks_xy[0, 0], s.poses[0, 0, :2])
     assert sim.observation.carrying.tolist() == [[1]]
-    assert sim.result().events_frame()["kind"].tolist() == ["picked up"]
+    assert sim.result().events_frame()["kind"].tolist() == ["picked_up"]
 
 
 @pytest.mark.parametrize("capacity, taken", [(1, [0, -1]), (2, [0, 0])])

@@ -11,6 +11,15 @@ import numpy as np
 
 from .atomic import write_atomic
 from .recording import Recording
+from .task.items import COLLECT_EVENT, DELIVER_EVENT, PICKUP_EVENT, RESPAWN_EVENT
+
+
+#: Event kinds, by ``ItemEvents.kind`` (1, 2, ...): a touch item collected, a carry item
+#: picked up, a carried item delivered into a nest, an item back on the floor after its
+#: delay (the act stage's codes, ``task.items``).
+EVENT_KINDS = ("collected", "picked_up", "delivered", "respawned")
+COLLECTED, PICKED_UP, DELIVERED, RESPAWNED = (COLLECT_EVENT, PICKUP_EVENT, DELIVER_EVENT,
+                                              RESPAWN_EVENT)
 
 
 @dataclass
@@ -37,6 +46,12 @@ class ItemEvents:
                    group=np.asarray(item_group, np.int32)[item],
                    robot=table[:, 2].astype(np.int32), step=table[:, 3].astype(np.int32),
                    kind=table[:, 4].astype(np.int8))
+
+    def trials_part(self, start: int, stop: int) -> "ItemEvents":
+        """The events of trials ``start .. stop - 1``, their trial index from 0."""
+        keep = (self.trial >= start) & (self.trial < stop)
+        parts = {k: v[keep] for k, v in dataclasses.asdict(self).items()}
+        return ItemEvents(**{**parts, "trial": parts["trial"] - start})
 
 
 @dataclass
@@ -81,33 +96,47 @@ class BatchResult:
             self.item_group = np.zeros(self.collected_by.shape[1], np.int32)
         if self.events is None:
             b, d = np.nonzero(self.collected_by >= 0)
-            table = np.column_stack([b, d, self.collected_by[b, d], self.collected_step[b, d],
-                                     np.ones_like(b)])
+            step = self.collected_step[b, d]
+            order = np.lexsort((d, step, b))  # trial by trial, in the order they happened
+            table = np.column_stack([b, d, self.collected_by[b, d], step,
+                                     np.full(b.size, COLLECTED)])[order]
             self.events = ItemEvents.of(table, self.item_group)
+
+    def trials_part(self, part: slice, round_number: int) -> "BatchResult":
+        """The result of trials ``part`` alone (of round ``round_number``), as if they had
+        been simulated as a batch of their own: per-trial arrays sliced, events re-indexed."""
+        per_trial = {f.name: getattr(self, f.name)[part] for f in dataclasses.fields(self)
+                     if f.name in _PER_TRIAL}
+        start, stop, _ = part.indices(len(self.seeds))
+        return dataclasses.replace(self, round_number=round_number,
+                                   events=self.events.trials_part(start, stop), **per_trial)
 
     @property
     def times(self) -> np.ndarray:
         """``(T + 1,)`` the simulation's time grid [s]."""
         return np.arange(self.counts.shape[1]) * self.dt
 
+    def grid_index(self, time: float) -> int:
+        """The index of the last grid point not after ``time`` [s] (at most the end)."""
+        return min(int(np.floor(time / self.dt + 1e-9)), self.counts.shape[1] - 1)
+
     def count_at(self, time: float) -> np.ndarray:
         """``(B,)`` disks collected by ``time`` [s] (the last grid point not after it)."""
-        k = min(int(np.floor(time / self.dt + 1e-9)), self.counts.shape[1] - 1)
-        return self.counts[:, k]
+        return self.counts[:, self.grid_index(time)]
 
     def events_frame(self):
         """One row per item event, trial by trial in the order they happened: scenario,
         round, trial, seed, item, group (its name), robot (-1 for a respawn), time [s] (when
         it shows: the end of the step), kind (collected, picked up, delivered, respawned)."""
         import pandas as pd
-        from .task.items import EVENT_KINDS
         e = self.events
         names = np.asarray(self.group_names, dtype=object)
-        kinds = np.array([EVENT_KINDS[k] for k in e.kind.tolist()], dtype=object)
+        kinds = np.asarray(EVENT_KINDS, dtype=object)[e.kind.astype(np.int64) - 1]
         return pd.DataFrame({
             "scenario": self.scenario, "round": self.round_number,
             "trial": self.trial_ids[e.trial], "seed": self.seeds[e.trial],
-            "item": e.item, "group": names[e.group], "robot": e.robot,
+            "item": e.item.astype(np.int64), "group": names[e.group],
+            "robot": e.robot.astype(np.int64),
             "time": (e.step + 1) * self.dt, "kind": pd.Series(kinds, dtype=object),
         })
 
@@ -123,12 +152,7 @@ class BatchResult:
         return write_atomic(path, lambda tmp: np.savez_compressed(
             tmp, meta=np.array(json.dumps(meta)), **arrays), ".npz")
 
-    def counts_frame(self):
-        """Long table of the collected-count series: trial, time [s], collected."""
-        import pandas as pd
-        b, t = self.counts.shape
-        return pd.DataFrame({
-            "scenario": self.scenario, "round": self.round_number,
-            "trial": np.repeat(self.trial_ids, t), "time": np.tile(self.times, b),
-            "collected": self.counts.reshape(-1),
-        })
+
+#: The fields of :class:`BatchResult` with one entry per trial (first axis).
+_PER_TRIAL = ("seeds", "trial_ids", "counts", "disks_xy", "collected_by", "collected_step",
+              "final_poses", "final_state", "delivered")

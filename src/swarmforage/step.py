@@ -212,7 +212,7 @@ class Stepper:
         #: Items a recording keeps per frame: all when they move, else none.
         self.recorded_items = self.items.group.size if items_move(sc) else 0
         #: The item events drained so far, ``(E, 5)`` int64 blocks: trial (batch index),
-        #: item, robot, step, kind (``task.items.EVENT_KINDS``), in order per trial.
+        #: item, robot, step, kind (``results.EVENT_KINDS``), in order per trial.
         self.events: list[np.ndarray] = []
 
     def _event_buffers(self, steps: int) -> tuple[np.ndarray, np.ndarray]:

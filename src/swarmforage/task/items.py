@@ -9,7 +9,7 @@ floor item goes to the nearest robot whose centre is closer than the collection 
 
 Item states (``World.item_state``): :data:`FLOOR`, :data:`COLLECTED` (touch, no respawn: it
 stays where it lies in its collected colour, the paper), :data:`CARRIED`, :data:`GONE`
-(delivered, or waiting to respawn). Events (:data:`EVENT_KINDS`) go into a per-trial
+(delivered, or waiting to respawn). Events (codes ``*_EVENT``, named by ``results.EVENT_KINDS``) go into a per-trial
 buffer the loops drain between compiled calls (:func:`event_bound` sizes it).
 """
 
@@ -31,7 +31,6 @@ DENSE_COLLECT = 4096
 
 FLOOR, COLLECTED, CARRIED, GONE = 0, 1, 2, 3
 #: Event kind codes (``World`` event buffer, ``BatchResult.events``) and their names.
-EVENT_KINDS = {1: "collected", 2: "picked up", 3: "delivered", 4: "respawned"}
 COLLECT_EVENT, PICKUP_EVENT, DELIVER_EVENT, RESPAWN_EVENT = 1, 2, 3, 4
 #: Item modes (``ItemParams.mode``): ``scenario.ITEM_MODES`` indices.
 TOUCH, CARRY = 0, 1
