@@ -98,7 +98,7 @@ def test_an_item_carried_into_a_nest_is_delivered_once():
         assert s.carrying[0, 0] == 0 and s.carried[0, 0] == 0 and s.carried_by[0, 0] == -1
     assert s.respawn_step[0, 0] == -1  # no respawn: gone for good
     kinds = sim.result().events_frame()[["kind", "time"]].values.tolist()
-    assert kinds == [["picked up", 0.05], ["delivered", 0.1]]
+    assert kinds == [["picked_up", 0.05], ["delivered", 0.1]]
 
 
 def test_carrying_outside_a_nest_delivers_nothing():

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..accel import jit
 from ..controllers.compiled import uniform
-from ..geometry import StaticScene, is_free, static_scene
+from ..geometry import is_free, static_fields, static_of, static_scene
 from ..neighbours import maybe_grid, near
 from ..rng import RESPAWN_STREAM
 
@@ -57,14 +57,25 @@ class ItemParams(NamedTuple):
     #: ``(R, 5)`` nest regions: shape code, centre x, y [m], half width / radius, half
     #: depth [m] (``RegionSpec`` with ``nest = true``).
     nests: np.ndarray
-    #: The free floor respawns draw on: ``geometry.static_scene``'s fields, flat (a
-    #: parallel loop takes no tuple of arrays inside a tuple).
-    shape: int
-    half_x: float
-    half_y: float
-    arena_radius: float
-    segments: np.ndarray
-    circles: np.ndarray
+    #: The free floor respawns draw on: ``geometry.static_scene``'s fields, flat
+    #: (``geometry.static_fields``: a parallel loop takes no NamedTuple inside another).
+    static_shape: int
+    static_half_x: float
+    static_half_y: float
+    static_radius: float
+    static_segments: np.ndarray
+    static_circles: np.ndarray
+    static_walls: int
+    static_boxes: np.ndarray
+    static_x0: float
+    static_y0: float
+    static_cell: float
+    static_nx: int
+    static_ny: int
+    static_start: np.ndarray
+    static_items: np.ndarray
+    static_margin: float
+    static_solid: bool
     #: Sampling box of respawns [m]: ``arena.bounds``.
     xmin: float
     xmax: float
@@ -98,9 +109,7 @@ def item_params(scenario) -> ItemParams:
     return ItemParams(
         group=group, mode=mode, respawn=delay, colour=(1 + 2 * rows)[group],
         collected_colour=(2 + 2 * rows)[group], capacity=int(scenario.robots.capacity),
-        nests=nests, shape=static.shape, half_x=static.half_x, half_y=static.half_y,
-        arena_radius=static.radius, segments=static.segments, circles=static.circles,
-        xmin=xmin, xmax=xmax, ymin=ymin, ymax=ymax,
+        nests=nests, **static_fields(static), xmin=xmin, xmax=xmax, ymin=ymin, ymax=ymax,
         radius=float(scenario.disks.radius),
         carries=bool((mode == CARRY).any()), respawns=bool((delay >= 0).any()))
 
@@ -157,8 +166,7 @@ def _respawn(b, d, key, step, disks, prm):
     """Draw a free position for item ``d`` of trial ``b`` (at most :data:`RESPAWN_TRIES`
     draws from ``rng.RESPAWN_STREAM`` at ``step``); whether one was found."""
     xmin, xmax, ymin, ymax = prm.xmin, prm.xmax, prm.ymin, prm.ymax
-    static = StaticScene(prm.shape, prm.half_x, prm.half_y, prm.arena_radius, prm.segments,
-                         prm.circles)
+    static = static_of(prm)
     for t in range(RESPAWN_TRIES):
         index = 2 * (d * RESPAWN_TRIES + t)
         x = xmin + (xmax - xmin) * uniform(key, RESPAWN_STREAM, step, index)
