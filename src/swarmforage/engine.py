@@ -251,21 +251,24 @@ class Simulation:
         """The results so far."""
         s = self.state
         recording = None
+        counts = self.counts.array()
+        delivered = self.delivered.array()
         if self.recorder is not None:
             recording = self.recorder.finish(
                 self.seeds, s.disks_xy, s.collected_step,
                 meta=scene_meta(self.scenario, self.round_number,
                                 self.controller.state_names)
                 | {"trials": self.trial_ids[self.recorder.index].tolist(),
-                   "every": self.recorder.every})
+                   "every": self.recorder.every},
+                score=counts + delivered, dt=self.dt)
         return BatchResult(
             scenario=self.scenario.name, round_number=self.round_number, seeds=self.seeds,
-            trial_ids=self.trial_ids, dt=self.dt, counts=self.counts.array(),
+            trial_ids=self.trial_ids, dt=self.dt, counts=counts,
             disks_xy=s.disks_xy.copy(), collected_by=s.collected_by.copy(),
             collected_step=s.collected_step.copy(), final_poses=s.poses.copy(),
             final_state=s.controller_state.copy(),
             state_names=tuple(self.controller.state_names), recording=recording,
-            delivered=self.delivered.array(), item_group=self._stepper.items.group.copy(),
+            delivered=delivered, item_group=self._stepper.items.group.copy(),
             events=ItemEvents.of(self._stepper.event_table(), self._stepper.items.group),
             group_names=tuple(g.name for g in self.scenario.item_groups))
 

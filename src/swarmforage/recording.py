@@ -137,7 +137,7 @@ def items_move(scenario: "Scenario") -> bool:
 
 
 #: Per-frame item arrays a recording has when items move (:func:`items_move`).
-_ITEM_FRAMES = ("item_xy", "item_colour", "carried")
+_ITEM_FRAMES = ("item_xy", "item_colour", "carried", "score")
 #: The arrays of a recording file besides the ``blob_*`` ones.
 _ARRAYS = ("seeds", "times", "poses", "wheels", "state", "proximity", "disks_xy",
            "collected_step", "meta")
@@ -186,6 +186,9 @@ class Recording:
     item_xy: np.ndarray | None = None
     item_colour: np.ndarray | None = None
     carried: np.ndarray | None = None
+    #: ``(R, T)`` items collected plus delivered by each frame's state (when items move:
+    #: an item may be collected more than once, and delivered items vanish).
+    score: np.ndarray | None = None
 
     def collected_at(self, k: int) -> np.ndarray:
         """``(R, D)`` bool: which disks were already collected in the state recorded at
@@ -200,7 +203,7 @@ class Recording:
         t = self.times.size
         collected = np.stack([self.collected_at(k)[trial] for k in range(t)]).reshape(t, -1)
         if counts is None:
-            counts = collected.sum(axis=1)
+            counts = self.score[trial] if self.score is not None else collected.sum(axis=1)
         if self.item_colour is not None:
             return ItemFrames(xy=self.item_xy[trial], colour=self.item_colour[trial],
                               carried=self.carried[trial], counts=counts)
@@ -262,17 +265,22 @@ class Recorder:
             self._blocks.setdefault(name, []).append(value)
 
     def finish(self, seeds: np.ndarray, disks_xy: np.ndarray, collected_step: np.ndarray,
-               meta: dict) -> Recording:
-        """The recording, arrays joined as ``(R, T, ...)``."""
+               meta: dict, score: np.ndarray | None = None, dt: float = 1.0) -> Recording:
+        """The recording, arrays joined as ``(R, T, ...)``; ``score`` ``(B, T + 1)``: the
+        batch's collected-plus-delivered series on the step grid ``dt`` [s], kept at the
+        recorded frames when items move."""
         stack = {k: np.concatenate(v, axis=1) for k, v in self._blocks.items()}
         i = self.index
+        if score is not None and "item_colour" in stack:
+            steps = np.rint(np.asarray(self._times) / dt).astype(np.int64)
+            stack["score"] = score[i][:, steps]
         return Recording(seeds=np.asarray(seeds)[i], times=np.asarray(self._times),
                          poses=stack["poses"], wheels=stack["wheels"], state=stack["state"],
                          proximity=stack["proximity"],
                          blobs={k[5:]: v for k, v in stack.items() if k.startswith("blob_")},
                          disks_xy=disks_xy[i], collected_step=collected_step[i], meta=meta,
                          item_xy=stack.get("item_xy"), item_colour=stack.get("item_colour"),
-                         carried=stack.get("carried"))
+                         carried=stack.get("carried"), score=stack.get("score"))
 
 
 # -- the record stage, compiled: the step writes the recorded trials' rows into blocks ------

@@ -102,8 +102,10 @@ class ArenaView:
     def _build_curve(self, t_end: float, full_curve: np.ndarray | None) -> None:
         ax, n_disks = self.curve, len(self.scene.disks_xy)
         ax.set_xlim(0, max(t_end, 1e-9))
-        ax.set_ylim(0, max(n_disks, 1) * 1.05)
-        ax.set_title("collected so far", fontsize=9, loc="left")
+        top = max(n_disks, 1, 0 if full_curve is None else float(np.max(full_curve[1])))
+        ax.set_ylim(0, top * 1.05)
+        ax.set_title(f"{'delivered' if self.scene.delivers else 'collected'} so far",
+                     fontsize=9, loc="left")
         ax.set_xlabel("t [s]", fontsize=8, labelpad=1)
         ax.tick_params(labelsize=7)
         if full_curve is not None:
@@ -186,6 +188,8 @@ class ArenaView:
         self.wedges.set_facecolor([_FOV_SELECTED if i == self.selected else _FOV_FACE
                                    for i in wedged])
         self.curve_line.set_data(frame.curve_times, frame.curve_counts)
+        if frame.count > self.curve.get_ylim()[1]:  # respawned items: more than there are
+            self.curve.set_ylim(0, 1.25 * frame.count)
         self.cursor.set_xdata([frame.time, frame.time])
         self._update_eye(frame)
         name, label, _ = self.styles[frame.state[self.selected]]
