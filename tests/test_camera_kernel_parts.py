@@ -27,8 +27,9 @@ def _observe(scene: CameraScene, cam: CameraInputs, slots: int) -> tuple[np.ndar
     out = (np.zeros((6, *shape)), np.zeros(shape, np.int8),
            np.full(shape, np.iinfo(np.int32).min, np.int32), np.zeros(shape, np.bool_),
            np.zeros(shape[:2], np.int32))
-    driver.observe(poses, np.ascontiguousarray(scene.disks_xy, dtype=np.float64),
-                   np.ascontiguousarray(scene.collected, dtype=np.bool_), cam, out, 1)
+    items = np.where(scene.collected, 2, 1).astype(np.int8)  # the paper's palette rows
+    driver.observe(poses, np.ascontiguousarray(scene.disks_xy, dtype=np.float64), items,
+                   np.zeros(poses.shape[:2], np.int8), cam, out, 1)
     return out
 
 

@@ -64,7 +64,7 @@ def conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm,
 
 @jit
 def run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
-              memory, keys, state, command, act_prm, newly, collected, record, counts):
+              memory, keys, state, command, act_prm, newly, looks, record, counts):
     """Steps ``first .. first + steps - 1`` of trial ``b``. Every array is the whole
     batch's; the trial reads and writes its own rows. ``noise[k]``: the sensor noise of
     the state sensed after step ``first + k``."""
@@ -79,32 +79,32 @@ def run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam, ct
         conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm, newly,
                        record, counts)
         bufs, grids = sense.sense_trial(b, world, obs, blob_floats, prox, noise[k], cam,
-                                        collected, near, bufs, rows, grids, steady)
+                                        looks, near, bufs, rows, grids, steady)
 
 
 @jit
 def run_serial(first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
-               memory, keys, state, command, act_prm, newly, collected, record, counts):
+               memory, keys, state, command, act_prm, newly, looks, record, counts):
     """:func:`run_trial` for every trial, one after the other."""
     for b in range(world.poses.shape[0]):
         run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam,
-                  ctl, memory, keys, state, command, act_prm, newly, collected, record,
+                  ctl, memory, keys, state, command, act_prm, newly, looks, record,
                   counts)
 
 
 @jit_parallel
 def run_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
-                 memory, keys, state, command, act_prm, newly, collected, record, counts):
+                 memory, keys, state, command, act_prm, newly, looks, record, counts):
     """:func:`run_trial` for every trial, trials spread over numba's threads."""
     for b in numba.prange(world.poses.shape[0]):
         run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam,
-                  ctl, memory, keys, state, command, act_prm, newly, collected, record,
+                  ctl, memory, keys, state, command, act_prm, newly, looks, record,
                   counts)
 
 
 @jit_parallel
 def run_robots_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, cam,
-                        ctl, memory, keys, state, command, act_prm, newly, collected, record,
+                        ctl, memory, keys, state, command, act_prm, newly, looks, record,
                         counts, chunks):
     """:func:`run_trial`'s steps for a batch of few, large trials: each robot's sensing and
     its next decision, in ``chunks`` shares, spread over numba's threads (they read the
@@ -125,11 +125,10 @@ def run_robots_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, 
         for b in range(batch):
             conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm,
                            newly, record, counts)
-            sense.collected_of(b, world.collected_by, collected)
+            sense.looks_of(b, world.collected_by, looks)
             xy, grid = proximity.trial_grid(b, poses, prox)
-            p, d_, c, out, grids, normals = camera.trial_views(b, poses, disks, collected,
-                                                               cam, blobs, kept_grids,
-                                                               batch == 1)
+            p, d_, c, k_, out, grids, normals = camera.trial_views(
+                b, poses, disks, looks[0], looks[1], cam, blobs, kept_grids, batch == 1)
             for chunk in numba.prange(chunks):  # every view reads every robot's normals
                 for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
                     camera.robot_normals(normals, p, cam, i)
@@ -140,8 +139,8 @@ def run_robots_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, 
                 for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
                     proximity.read_robot(b, i, poses, prox, noise[k], obs.proximity, near,
                                          xy, grid, trig)
-                    bufs = camera.observe_view(i, p, d_, c, cam, normals, rows, grids,
-                                               bufs, out)
+                    bufs = camera.observe_view(i, p, d_, c, k_, cam, normals, rows,
+                                               grids, bufs, out)
                     if k + 1 < steps:
                         state[b, i] = decide(ctl, obs, b, i, step + 1, (step + 1) * dt,
                                              memory, keys[b], command)
@@ -254,7 +253,7 @@ class Stepper:
         prox = self.proximity
         command = np.empty((batch, robots, 2))
         newly = np.empty(world.collected_by.shape, np.int64)
-        collected = np.empty(world.collected_by.shape, np.bool_)
+        looks = sense.new_looks(world)
         state = np.ascontiguousarray(s.controller_state, dtype=np.int8)
         s.controller_state = state
         run = _pick_loop(batch, robots, type(ctl))
@@ -272,7 +271,7 @@ class Stepper:
             record, times = record_block(sim.recorder, batch, first, chunk, slots)
             run(first, chunk, sim.dt, world, obs, readings.blob_floats, prox, noise, cam,
                 ctl.params(), ctl.memory, ctl.context.rng.keys, state, command, self.act_prm,
-                newly, collected, record, counts)
+                newly, looks, record, counts)
             if sim.recorder is not None:
                 sim.recorder.add_block([step * sim.dt for step in times],
                                        recorded_frames(record))

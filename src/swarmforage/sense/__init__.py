@@ -28,6 +28,7 @@ import numpy as np
 
 from ..accel import jit_inline, threads
 from . import proximity
+from .camera.appearance import item_palette
 from .camera.fast import driver as camera_driver
 from .camera.spec import BlobObservation, CameraScene
 
@@ -90,22 +91,33 @@ def allocate(batch: int, robots: int, sensors: int, slots: int, wheels: np.ndarr
 
 
 @jit_inline
-def collected_of(b, collected_by, collected):
-    """Trial ``b``'s disks collected so far (they show red to the camera)."""
+def looks_of(b, collected_by, looks):
+    """Trial ``b``'s rows of ``looks`` = (item colours (B, D), cargo (B, N)), the camera's
+    view of the items: the paper's palette rows (``appearance.PAPER_PALETTE``: 1 green on
+    the floor, 2 red once collected), no cargo."""
+    item_colour, carried = looks
     for d in range(collected_by.shape[1]):
-        collected[b, d] = collected_by[b, d] >= 0
+        item_colour[b, d] = 2 if collected_by[b, d] >= 0 else 1
+    for i in range(carried.shape[1]):
+        carried[b, i] = 0
+
+
+def new_looks(world) -> tuple[np.ndarray, np.ndarray]:
+    """Room for :func:`looks_of`: (item colours (B, D) int8, cargo (B, N) int8)."""
+    return (np.empty(world.collected_by.shape, np.int8),
+            np.zeros(world.poses.shape[:2], np.int8))
 
 
 @jit_inline
-def sense_trial(b, world, obs, blob_floats, prox, noise, cam, collected, near, bufs, rows,
+def sense_trial(b, world, obs, blob_floats, prox, noise, cam, looks, near, bufs, rows,
                 grids, steady):
     """Trial ``b``'s proximity readings and camera blobs into ``obs``; returns the camera's
     buffers and culling grids, kept between steps."""
     proximity.read_trial(b, world.poses, prox, noise, obs.proximity, near)
-    collected_of(b, world.collected_by, collected)
+    looks_of(b, world.collected_by, looks)
     blobs = (blob_floats, obs.blob_colour, obs.blob_source, obs.blob_valid, obs.blob_count)
-    return camera_driver.observe_trial(b, world.poses, world.disks_xy, collected, cam, blobs,
-                                       bufs, rows, grids, steady)
+    return camera_driver.observe_trial(b, world.poses, world.disks_xy, looks[0], looks[1],
+                                       cam, blobs, bufs, rows, grids, steady)
 
 
 def sense_batch(readings: Readings, world, scenario, prox, noise, camera, timer=None
@@ -120,7 +132,9 @@ def sense_batch(readings: Readings, world, scenario, prox, noise, camera, timer=
     if hasattr(camera, "kernel_inputs"):
         out = readings.camera_out()
         clear(out)
-        camera_driver.observe(world.poses, world.disks_xy, collected,
+        items = np.where(collected, 2, 1).astype(np.int8)  # as looks_of
+        camera_driver.observe(world.poses, world.disks_xy, items,
+                              np.zeros(world.poses.shape[:2], np.int8),
                               camera_inputs(camera, scenario), out, threads())
     else:
         seen = camera.observe(CameraScene(
@@ -133,9 +147,9 @@ def sense_batch(readings: Readings, world, scenario, prox, noise, camera, timer=
 
 
 def camera_inputs(camera, scenario) -> tuple:
-    """The fast camera's kernel inputs for the scenario's dimensions."""
+    """The fast camera's kernel inputs for the scenario's dimensions and item colours."""
     return camera.kernel_inputs(scenario.disks.radius, scenario.disks.height,
-                                scenario.robots.radius)
+                                scenario.robots.radius, item_palette(scenario.item_groups))
 
 
 def clear(out: tuple) -> None:

@@ -29,12 +29,16 @@ from typing import NamedTuple
 import numpy as np
 
 from ....accel import parallel_enabled
-from ..appearance import saturated_parts
+from ..appearance import PAPER_PALETTE, cargo_parts, saturated_parts
 from ..geometry import Intrinsics
 from ..spec import BlobObservation, CameraScene, CameraSpec
 from ..vrep_blob import COARSE_STEP, colour_code
-from .params import (CameraInputs, CameraParams, angle_table, camera_params, params_record,
-                     part_table)
+from .params import (CameraInputs, CameraParams, angle_table, camera_params, palette_codes,
+                     params_record, part_table)
+
+#: The colour of the cargo rows' geometry in the part table (any: their code is the
+#: carried item's, looked up per robot).
+CARGO_RGB = (1.0, 0.0, 0.0)
 
 __all__ = ["FastCamera", "CameraInputs", "CameraParams", "Runs"]
 
@@ -69,13 +73,13 @@ class FastCamera:
         import numba
 
         from . import driver
-        poses, disks, collected = _scene_arrays(scene)
+        poses, disks, items, carried, palette = _scene_arrays(scene)
         shape = (*poses.shape[:2], self.spec.max_blobs)
         floats = np.zeros((6, *shape))
         colour, valid = np.zeros(shape, dtype=np.int8), np.zeros(shape, dtype=bool)
         source = np.full(shape, np.iinfo(np.int32).min, dtype=np.int32)  # as .empty
         count = np.zeros(shape[:2], dtype=np.int32)
-        driver.observe(poses, disks, collected, self._scene_inputs(scene),
+        driver.observe(poses, disks, items, carried, self._scene_inputs(scene, palette),
                        (floats, colour, source, valid, count),
                        numba.get_num_threads() if parallel_enabled() else 1)
         return BlobObservation(valid, *floats, colour=colour, source=source, count=count)
@@ -84,28 +88,39 @@ class FastCamera:
         """The filtered images of all views as runs, occlusion by robot bodies applied
         (``occlude=False``: without it, e.g. to tell which disks are partly hidden)."""
         from . import driver
-        out = driver.all_runs(*_scene_arrays(scene), self._scene_inputs(scene), occlude)
+        poses, disks, items, carried, palette = _scene_arrays(scene)
+        out = driver.all_runs(poses, disks, items, carried,
+                              self._scene_inputs(scene, palette), occlude)
         return Runs(*out.T[:5], colour=out[:, 5].astype(np.int8))
 
-    def kernel_inputs(self, disk_radius: float, disk_height: float, robot_radius: float
-                      ) -> CameraInputs:
-        """What the kernel needs besides the scene's arrays, for these dimensions (cached):
-        the ``cam`` of ``driver``'s functions."""
+    def kernel_inputs(self, disk_radius: float, disk_height: float, robot_radius: float,
+                      palette: np.ndarray = PAPER_PALETTE) -> CameraInputs:
+        """What the kernel needs besides the scene's arrays, for these dimensions and item
+        ``palette`` (``appearance.item_palette``; cached): the ``cam`` of ``driver``'s
+        functions."""
         if self._tables is None:
-            self._tables = (part_table(self.parts, self.part_colours),
+            self._tables = (part_table(self.parts, self.part_colours, cargo_parts(CARGO_RGB)),
                             angle_table(COARSE_STEP))
-        key = (float(disk_radius), float(disk_height), float(robot_radius))
+        palette = np.ascontiguousarray(palette, dtype=np.float64)
+        key = (float(disk_radius), float(disk_height), float(robot_radius),
+               palette.tobytes())
         if key not in self._inputs:
-            params = camera_params(self.spec, self.intr, *key)
-            self._inputs[key] = CameraInputs(params_record(params), *self._tables)
+            params = camera_params(self.spec, self.intr, *key[:3])
+            self._inputs[key] = CameraInputs(params_record(params), *self._tables,
+                                             codes=palette_codes(palette))
         return self._inputs[key]
 
-    def _scene_inputs(self, scene: CameraScene) -> CameraInputs:
-        return self.kernel_inputs(scene.disk_radius, scene.disk_height, scene.robot_radius)
+    def _scene_inputs(self, scene: CameraScene, palette: np.ndarray) -> CameraInputs:
+        return self.kernel_inputs(scene.disk_radius, scene.disk_height, scene.robot_radius,
+                                  palette)
 
 
-def _scene_arrays(scene: CameraScene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The scene's poses, disk centres and collected flags as the kernel takes them."""
-    return (np.ascontiguousarray(scene.poses, dtype=np.float64),
-            np.ascontiguousarray(scene.disks_xy, dtype=np.float64),
-            np.ascontiguousarray(scene.collected, dtype=np.bool_))
+def _scene_arrays(scene: CameraScene) -> tuple[np.ndarray, ...]:
+    """The scene's poses, disk centres, item colours (palette rows) and carried cargo as
+    the kernel takes them, and the item palette."""
+    items, palette = scene.item_colours()
+    poses = np.ascontiguousarray(scene.poses, dtype=np.float64)
+    carried = (np.zeros(poses.shape[:2], np.int8) if scene.carried is None
+               else np.ascontiguousarray(scene.carried, dtype=np.int8))
+    return (poses, np.ascontiguousarray(scene.disks_xy, dtype=np.float64),
+            np.ascontiguousarray(items, dtype=np.int8), carried, palette)

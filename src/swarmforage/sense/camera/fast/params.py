@@ -21,14 +21,20 @@ import numpy as np
 from ..appearance import WHEEL_RADIUS, PartSet
 from ..geometry import Intrinsics, row_offsets
 from ..spec import CameraSpec
+from ..vrep_blob import blob_mask, colour_code, keep_saturated
 
 #: Columns of the ``(P, N_PART_COLS)`` part table (:func:`part_table`): the part's
 #: azimuth on the body [rad], its centre along the body's tangent and height [m], cos and
 #: sin of its angle in the tangent plane, its half length and half width [m] and its
-#: colour code (``vrep_blob.colour_code``, as a float).
+#: colour code (``vrep_blob.colour_code``, as a float; :data:`CARGO_COLOUR` on the cargo
+#: rows, drawn only on a robot that carries an item, in that item's code).
 (PART_AZIMUTH, PART_CENTRE_T, PART_CENTRE_Z, PART_COS, PART_SIN, PART_HALF_LENGTH,
  PART_HALF_WIDTH, PART_COLOUR) = range(8)
 N_PART_COLS = 8
+#: The colour column of the part table's cargo rows (``appearance.cargo_parts``).
+CARGO_COLOUR = -1.0
+#: A palette row's code (:func:`palette_codes`) when its pixels are no blob pixels.
+NOT_A_BLOB = -1
 #: Grid cells [m] of the culling (``culling``): about a third of how far a disk (a robot)
 #: can still be seen, so that a view visits a few dozen cells (a tuning choice: any size
 #: gives the same blobs).
@@ -78,8 +84,9 @@ class CameraInputs(NamedTuple):
     """Everything the kernel needs besides the scene's arrays (the driver's ``cam``)."""
 
     params: np.recarray  # (1,) of PARAMS_DTYPE (params_record)
-    parts: np.ndarray   # (P, N_PART_COLS) the robot parts (PART_* columns)
+    parts: np.ndarray   # (P, N_PART_COLS) the robot parts, then the cargo's (PART_* columns)
     angles: np.ndarray  # (500, 5) every angle of the rectangle search (angle_table)
+    codes: np.ndarray   # (K,) int8 each item palette row's colour code (palette_codes)
 
 
 def camera_params(spec: CameraSpec, intr: Intrinsics, disk_radius: float, disk_height: float,
@@ -108,11 +115,29 @@ def camera_params(spec: CameraSpec, intr: Intrinsics, disk_radius: float, disk_h
                         disk_r2=float(disk_radius) ** 2)
 
 
-def part_table(parts: PartSet, colours: np.ndarray) -> np.ndarray:
-    """The robot parts as the kernel's ``(P, N_PART_COLS)`` table (``PART_*`` columns)."""
-    return np.column_stack([parts.azimuth, parts.centre_t, parts.centre_z, np.cos(parts.angle),
-                            np.sin(parts.angle), parts.half_length, parts.half_width,
-                            colours.astype(np.float64)]).reshape(-1, N_PART_COLS)
+def part_table(parts: PartSet, colours: np.ndarray, cargo: PartSet) -> np.ndarray:
+    """The robot parts, then the ``cargo`` parts (colour :data:`CARGO_COLOUR`), as the
+    kernel's ``(P, N_PART_COLS)`` table (``PART_*`` columns)."""
+    rows = []
+    for set_, col in ((parts, colours.astype(np.float64)),
+                      (cargo, np.full(len(cargo), CARGO_COLOUR))):
+        rows.append(np.column_stack([set_.azimuth, set_.centre_t, set_.centre_z,
+                                     np.cos(set_.angle), np.sin(set_.angle),
+                                     set_.half_length, set_.half_width,
+                                     col]).reshape(-1, N_PART_COLS))
+    return np.concatenate(rows)
+
+
+def palette_codes(palette: np.ndarray) -> np.ndarray:
+    """``(K,)`` int8 the colour code of each item palette row as the camera reads it after
+    V-REP's keep-saturated filter (``vrep_blob.keep_saturated``) and blob threshold:
+    ``vrep_blob.colour_code`` of the filtered colour, :data:`NOT_A_BLOB` for a row whose
+    pixels are no blob pixels (filtered out, too dark) and for row 0 (not drawn). A kept
+    colour without a strictly largest channel (yellow) is a blob of code COLOUR_NONE."""
+    filtered = keep_saturated(np.asarray(palette, dtype=np.float64).reshape(-1, 3))
+    codes = np.where(blob_mask(filtered), colour_code(filtered), NOT_A_BLOB).astype(np.int8)
+    codes[0] = NOT_A_BLOB
+    return codes
 
 
 def angle_table(coarse: float) -> np.ndarray:

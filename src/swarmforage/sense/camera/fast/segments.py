@@ -97,15 +97,19 @@ def _disk_rows(prm, dx, dy, ox, oy, fx, fy, rx, ry):
 
 
 @borrow
-def disk_segments(sf, si, prm, rows, cand, n_cand, disks, collected, b, ox, oy, fx, fy,
+def disk_segments(sf, si, prm, rows, cand, n_cand, disks, items, codes, b, ox, oy, fx, fy,
                   rx, ry):
     """The candidate disks ``cand[:n_cand]`` of trial ``b`` in one view: their row
-    segments into ``sf``/``si``; return their number (-1: out of room). One call for all
-    disks: a call per disk, with its array arguments, cost as much as the disk."""
+    segments into ``sf``/``si``; return their number (-1: out of room). A disk's colour
+    is the code of the palette row it shows (``items``); one not drawn or not a blob
+    (``params.NOT_A_BLOB``) has none. One call for all disks: a call per disk, with its
+    array arguments, cost as much as the disk."""
     m = 0
     for a in range(n_cand):
         d = cand[a]
-        colour = 1 if collected[b, d] else 2  # COLOUR_RED, COLOUR_GREEN
+        colour = codes[items[b, d]]
+        if colour < 0:
+            continue
         first, last, s0, lat0 = _disk_rows(prm, disks[b, d, 0], disks[b, d, 1], ox, oy, fx,
                                            fy, rx, ry)
         for j in range(first, last + 1):
@@ -156,17 +160,26 @@ def _part_misses(xc, yc, zc, radius, near, far, focal, half, res):
 
 
 @borrow
-def robot_segments(sf, si, m, prm, rows, parts, b, k, poses, normals, frame):
+def robot_segments(sf, si, m, prm, rows, parts, codes, carried, b, k, poses, normals,
+                   frame):
     """Every part of robot ``k`` of trial ``b`` in one view (``frame``: origin, right,
     axis, up as 12 floats; ``normals``: cos and sin of every part's azimuth in the
     world): append their row segments from row ``m``; return the
-    new count (-1: out of room). Parts facing away or covering no pixel centre
+    new count (-1: out of room). The cargo rows (``params.CARGO_COLOUR``) are drawn only
+    when the robot carries an item (``carried``: its palette row) whose colour is a blob,
+    in that colour. Parts facing away or covering no pixel centre
     (``_part_misses``) are dropped here, before the call that projects the others: a
     call with this many array arguments costs more than the tests."""
     body_radius = prm.robot_r
     ox, oy, oz = frame[0], frame[1], frame[2]
     rx_, ry_ = poses[b, k, 0], poses[b, k, 1]
+    cargo = codes[carried[b, k]]
     for p in range(parts.shape[0]):
+        colour = int(parts[p, PART_COLOUR])
+        if colour < 0:
+            if cargo < 0:
+                continue
+            colour = cargo
         nx, ny = normals[b, k, p, 0], normals[b, k, p, 1]
         tx, ty = rx_ + body_radius * nx, ry_ + body_radius * ny
         if not (ox - tx) * nx + (oy - ty) * ny > 0:
@@ -180,16 +193,17 @@ def robot_segments(sf, si, m, prm, rows, parts, b, k, poses, normals, frame):
                         math.sqrt(hl * hl + hw * hw), prm.near, prm.far, prm.focal,
                         prm.half, prm.res):
             continue
-        m = _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame)
+        m = _part_segments(sf, si, m, prm, rows, parts, p, colour, b, k, poses, normals,
+                           frame)
         if m < 0:
             return -1
     return m
 
 
 @borrow
-def _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame):
+def _part_segments(sf, si, m, prm, rows, parts, p, colour, b, k, poses, normals, frame):
     """Part ``p`` of robot ``k`` (facing the camera) of trial ``b`` in one view: append
-    its row segments."""
+    its row segments, of colour code ``colour``."""
     res, focal, half, near, far = (prm.res, prm.focal, prm.half, prm.near,
                                    prm.far)
     body_radius = prm.robot_r
@@ -264,7 +278,7 @@ def _part_segments(sf, si, m, prm, rows, parts, p, b, k, poses, normals, frame):
             return -1
         sf[m, 0], sf[m, 1], sf[m, 2], sf[m, 3], sf[m, 4], sf[m, 5] = lam0, lam1, x0, xw, y0, yw
         sf[m, 6], sf[m, 7], sf[m, 8], sf[m, 9] = relx, rely, tgx, tgy
-        si[m, 0], si[m, 1], si[m, 2], si[m, 3] = j, -(k + 1), k, int(parts[p, PART_COLOUR])
+        si[m, 0], si[m, 1], si[m, 2], si[m, 3] = j, -(k + 1), k, colour
         m += 1
     return m
 
