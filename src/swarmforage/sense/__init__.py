@@ -149,7 +149,8 @@ def sense_batch(readings: Readings, world, scenario, prox, noise, camera, timer=
 def camera_inputs(camera, scenario) -> tuple:
     """The fast camera's kernel inputs for the scenario's dimensions and item colours."""
     return camera.kernel_inputs(scenario.disks.radius, scenario.disks.height,
-                                scenario.robots.radius, item_palette(scenario.item_groups))
+                                scenario.robots.radius, item_palette(scenario.item_groups),
+                                scenario.obstacles, scenario.arena)
 
 
 def clear(out: tuple) -> None:

@@ -33,8 +33,9 @@ from ..appearance import PAPER_PALETTE, cargo_parts, saturated_parts
 from ..geometry import Intrinsics
 from ..spec import BlobObservation, CameraScene, CameraSpec
 from ..vrep_blob import COARSE_STEP, colour_code
-from .params import (CameraInputs, CameraParams, angle_table, camera_params, palette_codes,
-                     params_record, part_table)
+from .params import (CameraInputs, CameraParams, angle_table, camera_params, colour_code_of,
+                     palette_codes, params_record, part_table)
+from .statics import static_tables
 
 #: The colour of the cargo rows' geometry in the part table (any: their code is the
 #: carried item's, looked up per robot).
@@ -94,25 +95,28 @@ class FastCamera:
         return Runs(*out.T[:5], colour=out[:, 5].astype(np.int8))
 
     def kernel_inputs(self, disk_radius: float, disk_height: float, robot_radius: float,
-                      palette: np.ndarray = PAPER_PALETTE) -> CameraInputs:
-        """What the kernel needs besides the scene's arrays, for these dimensions and item
-        ``palette`` (``appearance.item_palette``; cached): the ``cam`` of ``driver``'s
-        functions."""
+                      palette: np.ndarray = PAPER_PALETTE, obstacles: tuple = (),
+                      arena=None) -> CameraInputs:
+        """What the kernel needs besides the scene's arrays, for these dimensions, item
+        ``palette`` (``appearance.item_palette``), ``obstacles`` (``ObstacleSpec``) and
+        ``arena`` (``ArenaSpec``: its walls; None: none) (cached): the ``cam`` of
+        ``driver``'s functions."""
         if self._tables is None:
             self._tables = (part_table(self.parts, self.part_colours, cargo_parts(CARGO_RGB)),
                             angle_table(COARSE_STEP))
         palette = np.ascontiguousarray(palette, dtype=np.float64)
         key = (float(disk_radius), float(disk_height), float(robot_radius),
-               palette.tobytes())
+               palette.tobytes(), tuple(obstacles), arena)
         if key not in self._inputs:
             params = camera_params(self.spec, self.intr, *key[:3])
             self._inputs[key] = CameraInputs(params_record(params), *self._tables,
-                                             codes=palette_codes(palette))
+                                             palette_codes(palette),
+                                             *static_tables(obstacles, arena, colour_code_of))
         return self._inputs[key]
 
     def _scene_inputs(self, scene: CameraScene, palette: np.ndarray) -> CameraInputs:
         return self.kernel_inputs(scene.disk_radius, scene.disk_height, scene.robot_radius,
-                                  palette)
+                                  palette, tuple(scene.obstacles), scene.arena)
 
 
 def _scene_arrays(scene: CameraScene) -> tuple[np.ndarray, ...]:

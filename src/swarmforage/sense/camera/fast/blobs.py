@@ -17,6 +17,7 @@ import numba
 import numpy as np
 from llvmlite import ir
 
+from ..spec import OBSTACLE_SOURCE, REGION_SOURCE, WALL_SOURCE
 from .scalar import INF, borrow, lower, maxf, minf, upper
 
 cgutils, types = numba.core.cgutils, numba.types
@@ -164,39 +165,71 @@ def _rectangle_search(px, py, m, table):
 
 
 @borrow
-def _dominant(ri, order, nxt, first, n_disks, weights):
+def _slot(item, counts):
+    """The index of source ``item`` among a view's sources (``counts``: disks, robots,
+    obstacles, regions): disks, robots, obstacles, regions, then the walls, in order."""
+    n_disks, n_robots, n_prisms, n_regions = counts
+    if item >= 0:
+        return item
+    if item > OBSTACLE_SOURCE:
+        return n_disks + (-item - 1)
+    if item > REGION_SOURCE:
+        return n_disks + n_robots + (OBSTACLE_SOURCE - item)
+    if item > WALL_SOURCE:
+        return n_disks + n_robots + n_prisms + (REGION_SOURCE - item)
+    return n_disks + n_robots + n_prisms + n_regions
+
+
+@borrow
+def _source(index, counts):
+    """The source at ``index`` (:func:`_slot`'s inverse)."""
+    n_disks, n_robots, n_prisms, n_regions = counts
+    if index < n_disks:
+        return index
+    index -= n_disks
+    if index < n_robots:
+        return -(index + 1)
+    index -= n_robots
+    if index < n_prisms:
+        return OBSTACLE_SOURCE - index
+    index -= n_prisms
+    if index < n_regions:
+        return REGION_SOURCE - index
+    return WALL_SOURCE
+
+
+@borrow
+def _dominant(ri, order, nxt, first, counts, weights):
     """The source of a blob of several items (its runs: ``first``, then ``nxt``): the
-    one of most pixels, ties to the lowest index (disks before robots). Pixel counts are
-    summed per object in ``weights``, zero again afterwards."""
+    one of most pixels, ties to the first in :func:`_slot`'s order (disks before robots,
+    the lowest index). Pixel counts are summed per object in ``weights``, zero again
+    afterwards."""
     i = first
     while i >= 0:
         run = order[i]
-        item = ri[run, 3]
-        weights[item if item >= 0 else n_disks + (-item - 1)] += float(ri[run, 2]
-                                                                       - ri[run, 1] + 1)
+        weights[_slot(ri[run, 3], counts)] += float(ri[run, 2] - ri[run, 1] + 1)
         i = nxt[i]
     best_index, best_weight = -1, -1.0
     i = first
     while i >= 0:
-        item = ri[order[i], 3]
-        index = item if item >= 0 else n_disks + (-item - 1)
+        index = _slot(ri[order[i], 3], counts)
         weight = weights[index]
         if weight > best_weight or (weight == best_weight and index < best_index):
             best_index, best_weight = index, weight
         i = nxt[i]
     i = first
     while i >= 0:
-        item = ri[order[i], 3]
-        weights[item if item >= 0 else n_disks + (-item - 1)] = 0.0
+        weights[_slot(ri[order[i], 3], counts)] = 0.0
         i = nxt[i]
-    return best_index if best_index < n_disks else -(best_index - n_disks + 1)
+    return _source(best_index, counts)
 
 
 @borrow
-def view_blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_runs, weights):
+def view_blobs(ri, n_runs, prm, angles, counts, b, n, out, work, fwork, row_runs, weights):
     """The blobs of one view's runs ``ri[:n_runs]`` (``occlusion.RUN_I`` columns): write
     them, largest first, into the output slots of view (b, n), as
-    ``vrep_blob.pack_blobs`` would (``n_disks``: disks of the trial, to number sources)."""
+    ``vrep_blob.pack_blobs`` would (``counts``: disks, robots, obstacles and regions of
+    the trial, to number sources: :func:`_slot`)."""
     out_f, out_colour, out_source, out_valid, out_count = out
     res = prm.res
     ires = int(res)
@@ -284,7 +317,7 @@ def view_blobs(ri, n_runs, prm, angles, n_disks, b, n, out, work, fwork, row_run
             if pos >= 0 and ri[order[pos], 2] >= pi:
                 colour = ri[order[pos], 4]
         # dominant source: the blob's one item, or that of most pixels (``_dominant``)
-        source = _dominant(ri, order, nxt, head[k], n_disks, weights) if mixed else item
+        source = _dominant(ri, order, nxt, head[k], counts, weights) if mixed else item
         if prm.paper_rule and not has_robot:
             orient = 0.0
         out_valid[b, n, slot] = True

@@ -29,6 +29,7 @@ from .occlusion import RUN_I, visible_runs
 from ....accel import jit_parallel
 from .scalar import borrow, jit
 from .segments import SEG_F, SEG_I, disk_segments, normals_of, robot_segments, rows_of
+from .statics import static_segments
 from .segments import robot_normals as _robot_normals
 
 #: Views in a call from which they are processed on several threads.
@@ -37,27 +38,27 @@ _INT32_MIN = np.iinfo(np.int32).min
 
 
 @borrow
-def one_view(v, poses, disks, items, carried, prm, parts, codes, normals, rows, angles,
+def one_view(v, poses, disks, items, carried, prm, parts, look, normals, rows, angles,
              grids, bufs, out):
     """One view's blobs; returns False when a buffer was too small (caller grows them)."""
-    r = _view_runs(v, poses, disks, items, carried, prm, parts, codes, normals, rows, grids,
+    r = _view_runs(v, poses, disks, items, carried, prm, parts, look, normals, rows, grids,
                    bufs, True)
     if r < 0:
         return False
     robots = poses.shape[1]
     ri, work, fwork, row_runs, weights = bufs[2], bufs[7], bufs[8], bufs[9], bufs[10]
-    view_blobs(ri, r, prm, angles, disks.shape[1], v // robots, v % robots, out, work, fwork,
-               row_runs, weights)
+    view_blobs(ri, r, prm, angles, (disks.shape[1], robots, look[1].shape[0], 0),
+               v // robots, v % robots, out, work, fwork, row_runs, weights)
     return True
 
 
 @borrow
-def _view_runs(v, poses, disks, items, carried, prm, parts, codes, normals, rows, grids,
+def _view_runs(v, poses, disks, items, carried, prm, parts, look, normals, rows, grids,
                bufs, occlude):
     """View ``v``'s runs into ``bufs``' run array, occluded by robot bodies when
     ``occlude``; returns their number, -1 when a buffer was too small. ``items``: the
-    palette row each disk shows, ``carried``: each robot's cargo, ``codes``: the rows'
-    colour codes."""
+    palette row each disk shows, ``carried``: each robot's cargo, ``look``: the palette
+    rows' colour codes and the static tables (:func:`_look`)."""
     sf, si, ri, cand_d, cand_r, lo, hi, _, _, _, _, bodies = bufs
     d_start, d_index, r_start, r_index, half, d_cells, r_cells = grids
     robots = poses.shape[1]
@@ -74,6 +75,7 @@ def _view_runs(v, poses, disks, items, carried, prm, parts, codes, normals, rows
                      oy, c, s, s, -c, prm.disk_r, prm.floor_range, tan_w)
     if n_d < 0:
         return -1
+    codes, prisms, vertices, walls = look
     m = disk_segments(sf, si, prm, rows, cand_d, n_d, disks, items, codes, b, ox, oy, c, s,
                       s, -c)
     if m < 0:
@@ -92,23 +94,41 @@ def _view_runs(v, poses, disks, items, carried, prm, parts, codes, normals, rows
                                normals, frame)
             if m < 0:
                 return -1
+    m = static_segments(sf, si, m, prm, rows, prisms, vertices, walls, frame)
+    if m < 0:
+        return -1
     return visible_runs(sf, si, m, ri, prm, n, cand_r, n_r if occlude else 0, poses[b],
-                        frame, lo, hi, bodies)
+                        frame, lo, hi, bodies, prisms, vertices, occlude)
 
 
 @jit
-def buffers(segments, runs, disks, robots, res):
+def buffers(segments, runs, disks, robots, res, statics):
     """A view's scratch arrays (:func:`one_view`'s ``bufs``) for up to ``segments`` row
-    segments and ``runs`` runs; one set per thread, grown when a view needs more."""
+    segments and ``runs`` runs, ``statics`` static sources (obstacles, regions, the walls:
+    :func:`n_statics`); one set per thread, grown when a view needs more."""
     return (np.empty((segments, SEG_F)), np.empty((segments, SEG_I), np.int64),
             np.empty((runs, RUN_I), np.int64), np.empty(disks, np.int64),
-            np.empty(robots, np.int64), np.empty(robots + 1), np.empty(robots + 1),
-            np.empty((8, runs + 1), np.int64), np.empty((3, 2 * runs)),
-            np.empty((2, res + 1), np.int64), np.zeros(disks + robots), np.empty((robots, 6)))
+            np.empty(robots, np.int64), np.empty(robots + statics + 1),
+            np.empty(robots + statics + 1), np.empty((8, runs + 1), np.int64),
+            np.empty((3, 2 * runs)), np.empty((2, res + 1), np.int64),
+            np.zeros(disks + robots + statics), np.empty((robots, 6)))
 
 
 @jit
-def _chunk(chunk, chunks, poses, disks, items, carried, params, parts, codes, normals, rows,
+def n_statics(look):
+    """Static sources of :func:`_look`'s tables: obstacles, regions and the walls."""
+    return look[1].shape[0] + 1
+
+
+@jit
+def _look(cam):
+    """What the per-view functions read of ``cam`` besides its scalars and parts: the
+    palette rows' colour codes, the obstacle prisms, their vertices and the wall faces."""
+    return cam.codes, cam.prisms, cam.vertices, cam.walls
+
+
+@jit
+def _chunk(chunk, chunks, poses, disks, items, carried, params, parts, look, normals, rows,
            angles, grids, out):
     """Views ``[chunk * V / chunks, (chunk + 1) * V / chunks)``, with their own buffers
     (grown and the view redone when one is too small)."""
@@ -116,16 +136,16 @@ def _chunk(chunk, chunks, poses, disks, items, carried, params, parts, codes, no
     robots = poses.shape[1]
     n_views = poses.shape[0] * robots
     segments, runs = 256, 512
-    bufs = buffers(segments, runs, disks.shape[1], robots, int(prm.res))
+    bufs = buffers(segments, runs, disks.shape[1], robots, int(prm.res), n_statics(look))
     v = chunk * n_views // chunks
     stop = (chunk + 1) * n_views // chunks
     while v < stop:
-        if one_view(v, poses, disks, items, carried, prm, parts, codes, normals, rows, angles,
+        if one_view(v, poses, disks, items, carried, prm, parts, look, normals, rows, angles,
                     grids, bufs, out):
             v += 1
         else:
             segments, runs = 2 * segments, 2 * runs
-            bufs = buffers(segments, runs, disks.shape[1], robots, int(prm.res))
+            bufs = buffers(segments, runs, disks.shape[1], robots, int(prm.res), n_statics(look))
 
 
 @jit
@@ -142,16 +162,18 @@ def all_runs(poses, disks, items, carried, cam, occlude):
     prm, parts = cam.params[0], cam.parts
     grids, normals, rows = _prepare(poses, disks, prm, parts)
     segments, runs = 256, 512
-    bufs = buffers(segments, runs, disks.shape[1], poses.shape[1], int(prm.res))
+    bufs = buffers(segments, runs, disks.shape[1], poses.shape[1], int(prm.res),
+                   n_statics(_look(cam)))
     out = np.empty((runs, 1 + RUN_I), np.int64)
     total = 0
     v = 0
     while v < poses.shape[0] * poses.shape[1]:
-        r = _view_runs(v, poses, disks, items, carried, prm, parts, cam.codes, normals, rows,
+        r = _view_runs(v, poses, disks, items, carried, prm, parts, _look(cam), normals, rows,
                        grids, bufs, occlude)
         if r < 0:
             segments, runs = 2 * segments, 2 * runs
-            bufs = buffers(segments, runs, disks.shape[1], poses.shape[1], int(prm.res))
+            bufs = buffers(segments, runs, disks.shape[1], poses.shape[1], int(prm.res),
+                   n_statics(_look(cam)))
             continue
         if total + r > out.shape[0]:
             grown = np.empty((2 * (total + r), 1 + RUN_I), np.int64)
@@ -165,18 +187,18 @@ def all_runs(poses, disks, items, carried, cam, occlude):
 
 
 @jit
-def _observe_serial(poses, disks, items, carried, params, parts, angles, codes, out):
+def _observe_serial(poses, disks, items, carried, params, parts, angles, look, out):
     grids, normals, rows = _prepare(poses, disks, params[0], parts)
-    _chunk(0, 1, poses, disks, items, carried, params, parts, codes, normals, rows, angles,
+    _chunk(0, 1, poses, disks, items, carried, params, parts, look, normals, rows, angles,
            grids, out)
 
 
 @jit_parallel
-def _observe_parallel(poses, disks, items, carried, params, parts, angles, codes, out,
+def _observe_parallel(poses, disks, items, carried, params, parts, angles, look, out,
                       chunks):
     grids, normals, rows = _prepare(poses, disks, params[0], parts)
     for chunk in numba.prange(chunks):
-        _chunk(chunk, chunks, poses, disks, items, carried, params, parts, codes, normals,
+        _chunk(chunk, chunks, poses, disks, items, carried, params, parts, look, normals,
                rows, angles, grids, out)
 
 
@@ -186,13 +208,14 @@ def observe(poses, disks, items, carried, cam, out, threads):
     valid, and ``(B, N)`` count; they start as ``BlobObservation.empty``. Views are split
     over ``threads`` numba threads when there are enough of them (``PARALLEL_VIEWS``): on
     a busy machine a parallel region waits for every thread to be scheduled."""
-    params, parts, angles, codes = cam
+    params, parts, angles = cam.params, cam.parts, cam.angles
+    look = (cam.codes, cam.prisms, cam.vertices, cam.walls)  # as _look
     views = poses.shape[0] * poses.shape[1]
     if threads > 1 and views >= PARALLEL_VIEWS:
-        _observe_parallel(poses, disks, items, carried, params, parts, angles, codes, out,
+        _observe_parallel(poses, disks, items, carried, params, parts, angles, look, out,
                           min(views, 4 * threads))
     else:
-        _observe_serial(poses, disks, items, carried, params, parts, angles, codes, out)
+        _observe_serial(poses, disks, items, carried, params, parts, angles, look, out)
 
 
 # -- the simulation step's functions ----------------------------------------------------
@@ -214,7 +237,8 @@ def new_scratch(cam, n_disks, robots):
     """A view's working buffers (grown on demand by :func:`observe_view`) and the image
     rows' table."""
     prm = cam.params[0]
-    return buffers(256, 512, n_disks, robots, int(prm.res)), rows_of(prm)
+    return (buffers(256, 512, n_disks, robots, int(prm.res), n_statics(_look(cam))),
+            rows_of(prm))
 
 
 @jit
@@ -223,10 +247,10 @@ def observe_view(v, p, d, c, k, cam, normals, rows, grids, bufs, out):
     cargo) into ``out``; returns the camera buffers, grown (and the view redone) when the
     view needed more room."""
     prm, parts, angles = cam.params[0], cam.parts, cam.angles
-    while not one_view(v, p, d, c, k, prm, parts, cam.codes, normals, rows, angles, grids,
+    while not one_view(v, p, d, c, k, prm, parts, _look(cam), normals, rows, angles, grids,
                        bufs, out):
         bufs = buffers(2 * bufs[0].shape[0], 2 * bufs[2].shape[0], d.shape[1], p.shape[1],
-                       int(prm.res))
+                       int(prm.res), n_statics(_look(cam)))
     return bufs
 
 

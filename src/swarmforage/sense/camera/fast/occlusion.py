@@ -14,7 +14,8 @@ intervals leaves the visible pieces of the segment, whose pixel centres are its 
 above the bodies' tops this 2-D rule over-occludes; the reference camera handles that case
 exactly.
 
-Only robot *bodies* occlude: the non-saturated wheel faces (tyre, white disc), which stand
+Obstacles occlude as opaque prisms (``statics.prism_shadow``, where that is exact and
+where not). Of the robots only their *bodies* occlude: the non-saturated wheel faces (tyre, white disc), which stand
 up to 5 mm proud of the body's side, do not hide the few floor-disk pixels lying in that
 gap under a neighbour's side (they do in the reference camera).
 """
@@ -23,7 +24,11 @@ from __future__ import annotations
 
 import math
 
+from ..appearance import REGION_HEIGHT
+from ..spec import OBSTACLE_SOURCE
 from .scalar import INF, borrow, jit, maxf, minf, pixel_span
+from .segments import KIND_DISK, KIND_REGION
+from .statics import PRISM_COUNT, PRISM_FIRST, PRISM_HEIGHT, prism_shadow
 
 RUN_I = 5   # row, c0, c1, item, colour
 
@@ -119,9 +124,11 @@ def _may_hide(near_c, ac, u0, u1, radius, far, ahead, s0, s1):
 
 
 @borrow
-def visible_runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, hi, bodies):
+def visible_runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, hi, bodies,
+                 prisms, vertices, occlude):
     """Occlusion and columns of the view's segments ``sf``/``si[:n_seg]`` (hidden by the
-    bodies of robots ``occ[:n_occ]``, but for the viewer ``own`` and a part's owner):
+    bodies of robots ``occ[:n_occ]``, but for the viewer ``own`` and a part's owner, and
+    when ``occlude`` by the obstacles' prisms, but for a face's own: ``statics``):
     append the visible runs to ``ri``; return their number (-1: full).
     ``bodies`` ``(N, 6)`` takes each possible occluder's ``_body_bounds``, computed once
     for all segments."""
@@ -154,6 +161,23 @@ def visible_runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, h
             cx, cy = bodies[t, 0], bodies[t, 1]
             l_, h_ = _shadow_interval(sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9], cx, cy, radius)
             # insert by lo, after equal ones (a stable sort)
+            i = a
+            while i > 0 and lo[i - 1] > l_:
+                lo[i], hi[i] = lo[i - 1], hi[i - 1]
+                i -= 1
+            lo[i], hi[i] = l_, h_
+            a += 1
+        item, kind = si[s, 1], si[s, 4]
+        target_h = (prm.disk_h if kind == KIND_DISK
+                    else REGION_HEIGHT if kind == KIND_REGION else -1.0)
+        for o in range(prisms.shape[0] if occlude else 0):
+            if item == OBSTACLE_SOURCE - o:
+                continue
+            l_, h_ = prism_shadow(sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9], vertices,
+                                  int(prisms[o, PRISM_FIRST]), int(prisms[o, PRISM_COUNT]),
+                                  prisms[o, PRISM_HEIGHT], ox, oy, prm.height, target_h)
+            if not l_ < h_:
+                continue
             i = a
             while i > 0 and lo[i - 1] > l_:
                 lo[i], hi[i] = lo[i - 1], hi[i - 1]

@@ -87,6 +87,9 @@ class CameraInputs(NamedTuple):
     parts: np.ndarray   # (P, N_PART_COLS) the robot parts, then the cargo's (PART_* columns)
     angles: np.ndarray  # (500, 5) every angle of the rectangle search (angle_table)
     codes: np.ndarray   # (K,) int8 each item palette row's colour code (palette_codes)
+    prisms: np.ndarray  # (O, 4) the obstacles (statics.PRISM_* columns)
+    vertices: np.ndarray  # (V, 2) their footprints' vertices [m]
+    walls: np.ndarray   # (W, 6) the arena walls' inner faces that are blobs (statics)
 
 
 def camera_params(spec: CameraSpec, intr: Intrinsics, disk_radius: float, disk_height: float,
@@ -126,6 +129,11 @@ def part_table(parts: PartSet, colours: np.ndarray, cargo: PartSet) -> np.ndarra
                                      set_.half_length, set_.half_width,
                                      col]).reshape(-1, N_PART_COLS))
     return np.concatenate(rows)
+
+
+def colour_code_of(rgb) -> int:
+    """One colour's code as :func:`palette_codes` gives it (:data:`NOT_A_BLOB` if none)."""
+    return int(palette_codes(np.array([(0.0, 0.0, 0.0), tuple(rgb)]))[1])
 
 
 def palette_codes(palette: np.ndarray) -> np.ndarray:

@@ -20,8 +20,8 @@ Each row segment is parametrised by ``lam`` (lateral offset [m] for floor rows, 
 along the tangent [m] for parts) and stored as ``SEG_F`` floats (``lam0, lam1``; the
 column map ``px(lam) = res/2 + F (x0 + lam xw) / (y0 + lam yw)``, monotone on the segment;
 the floor trace ``Q(lam) = q0 + lam qw``, horizontal position relative to the camera [m])
-and ``SEG_I`` integers (row, source item: disk ``d`` or robot ``-(k+1)``, owning robot
-``k`` or -1, colour code). Segments are generated disks by index, then robots by index,
+and ``SEG_I`` integers (row, source item: disk ``d``, robot ``-(k+1)`` or a static
+source, ``statics``; owning robot ``k`` or -1, colour code, kind ``KIND_*``). Segments are generated disks by index, then robots by index,
 their parts by index, rows upwards: ties downstream are broken in that order.
 """
 
@@ -36,7 +36,10 @@ from .params import (PART_AZIMUTH, PART_CENTRE_T, PART_CENTRE_Z, PART_COLOUR, PA
 from .scalar import INF, borrow, dot3, jit, maxf, minf, pixel_span
 
 SEG_F = 10  # lam0, lam1, x0, xw, y0, yw, q0x, q0y, qwx, qwy
-SEG_I = 4   # row, item, owner, colour
+SEG_I = 5   # row, item, owner, colour, kind
+#: Segment kinds (``SEG_I``'s last column): what a segment shows, for the shadows of
+#: obstacles (``statics.prism_shadow``: floor targets lie at a known height).
+KIND_DISK, KIND_PART, KIND_FACE, KIND_REGION = range(4)
 
 
 @jit
@@ -123,7 +126,7 @@ def disk_segments(sf, si, prm, rows, cand, n_cand, disks, items, codes, b, ox, o
             sf[m, 0], sf[m, 1] = lat0 - half_chord, lat0 + half_chord
             sf[m, 2], sf[m, 3], sf[m, 4], sf[m, 5] = 0.0, 1.0, t, 0.0
             sf[m, 6], sf[m, 7], sf[m, 8], sf[m, 9] = s_row * fx, s_row * fy, rx, ry
-            si[m, 0], si[m, 1], si[m, 2], si[m, 3] = j, d, -1, colour
+            si[m, 0], si[m, 1], si[m, 2], si[m, 3], si[m, 4] = j, d, -1, colour, KIND_DISK
             m += 1
     return m
 
@@ -278,7 +281,7 @@ def _part_segments(sf, si, m, prm, rows, parts, p, colour, b, k, poses, normals,
             return -1
         sf[m, 0], sf[m, 1], sf[m, 2], sf[m, 3], sf[m, 4], sf[m, 5] = lam0, lam1, x0, xw, y0, yw
         sf[m, 6], sf[m, 7], sf[m, 8], sf[m, 9] = relx, rely, tgx, tgy
-        si[m, 0], si[m, 1], si[m, 2], si[m, 3] = j, -(k + 1), k, colour
+        si[m, 0], si[m, 1], si[m, 2], si[m, 3], si[m, 4] = j, -(k + 1), k, colour, KIND_PART
         m += 1
     return m
 
