@@ -150,7 +150,7 @@ def camera_inputs(camera, scenario) -> tuple:
     """The fast camera's kernel inputs for the scenario's dimensions and item colours."""
     return camera.kernel_inputs(scenario.disks.radius, scenario.disks.height,
                                 scenario.robots.radius, item_palette(scenario.item_groups),
-                                scenario.obstacles, scenario.arena)
+                                scenario.obstacles, scenario.arena, scenario.regions)
 
 
 def clear(out: tuple) -> None:

@@ -35,7 +35,7 @@ from ..spec import BlobObservation, CameraScene, CameraSpec
 from ..vrep_blob import COARSE_STEP, colour_code
 from .params import (CameraInputs, CameraParams, angle_table, camera_params, colour_code_of,
                      palette_codes, params_record, part_table)
-from .statics import static_tables
+from .statics import region_table, static_tables
 
 #: The colour of the cargo rows' geometry in the part table (any: their code is the
 #: carried item's, looked up per robot).
@@ -96,27 +96,29 @@ class FastCamera:
 
     def kernel_inputs(self, disk_radius: float, disk_height: float, robot_radius: float,
                       palette: np.ndarray = PAPER_PALETTE, obstacles: tuple = (),
-                      arena=None) -> CameraInputs:
+                      arena=None, regions: tuple = ()) -> CameraInputs:
         """What the kernel needs besides the scene's arrays, for these dimensions, item
         ``palette`` (``appearance.item_palette``), ``obstacles`` (``ObstacleSpec``) and
-        ``arena`` (``ArenaSpec``: its walls; None: none) (cached): the ``cam`` of
-        ``driver``'s functions."""
+        ``arena`` (``ArenaSpec``: its walls; None: none) and floor ``regions``
+        (``RegionSpec``) (cached): the ``cam`` of ``driver``'s functions."""
         if self._tables is None:
             self._tables = (part_table(self.parts, self.part_colours, cargo_parts(CARGO_RGB)),
                             angle_table(COARSE_STEP))
         palette = np.ascontiguousarray(palette, dtype=np.float64)
         key = (float(disk_radius), float(disk_height), float(robot_radius),
-               palette.tobytes(), tuple(obstacles), arena)
+               palette.tobytes(), tuple(obstacles), arena, tuple(regions))
         if key not in self._inputs:
             params = camera_params(self.spec, self.intr, *key[:3])
             self._inputs[key] = CameraInputs(params_record(params), *self._tables,
                                              palette_codes(palette),
-                                             *static_tables(obstacles, arena, colour_code_of))
+                                             *static_tables(obstacles, arena, colour_code_of),
+                                             region_table(regions, colour_code_of))
         return self._inputs[key]
 
     def _scene_inputs(self, scene: CameraScene, palette: np.ndarray) -> CameraInputs:
         return self.kernel_inputs(scene.disk_radius, scene.disk_height, scene.robot_radius,
-                                  palette, tuple(scene.obstacles), scene.arena)
+                                  palette, tuple(scene.obstacles), scene.arena,
+                                  tuple(scene.regions))
 
 
 def _scene_arrays(scene: CameraScene) -> tuple[np.ndarray, ...]:

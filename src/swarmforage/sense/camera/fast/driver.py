@@ -29,7 +29,7 @@ from .occlusion import RUN_I, visible_runs
 from ....accel import jit_parallel
 from .scalar import borrow, jit
 from .segments import SEG_F, SEG_I, disk_segments, normals_of, robot_segments, rows_of
-from .statics import static_segments
+from .statics import region_segments, static_segments
 from .segments import robot_normals as _robot_normals
 
 #: Views in a call from which they are processed on several threads.
@@ -47,7 +47,8 @@ def one_view(v, poses, disks, items, carried, prm, parts, look, normals, rows, a
         return False
     robots = poses.shape[1]
     ri, work, fwork, row_runs, weights = bufs[2], bufs[7], bufs[8], bufs[9], bufs[10]
-    view_blobs(ri, r, prm, angles, (disks.shape[1], robots, look[1].shape[0], 0),
+    view_blobs(ri, r, prm, angles, (disks.shape[1], robots, look[1].shape[0],
+                                    look[4].shape[0]),
                v // robots, v % robots, out, work, fwork, row_runs, weights)
     return True
 
@@ -75,7 +76,7 @@ def _view_runs(v, poses, disks, items, carried, prm, parts, look, normals, rows,
                      oy, c, s, s, -c, prm.disk_r, prm.floor_range, tan_w)
     if n_d < 0:
         return -1
-    codes, prisms, vertices, walls = look
+    codes, prisms, vertices, walls, regions = look
     m = disk_segments(sf, si, prm, rows, cand_d, n_d, disks, items, codes, b, ox, oy, c, s,
                       s, -c)
     if m < 0:
@@ -97,8 +98,12 @@ def _view_runs(v, poses, disks, items, carried, prm, parts, look, normals, rows,
     m = static_segments(sf, si, m, prm, rows, prisms, vertices, walls, frame)
     if m < 0:
         return -1
+    m = region_segments(sf, si, m, prm, rows, regions, frame)
+    if m < 0:
+        return -1
     return visible_runs(sf, si, m, ri, prm, n, cand_r, n_r if occlude else 0, poses[b],
-                        frame, lo, hi, bodies, prisms, vertices, occlude)
+                        frame, lo, hi, bodies, prisms, vertices, occlude, cand_d, n_d,
+                        disks[b], items[b])
 
 
 @jit
@@ -117,14 +122,15 @@ def buffers(segments, runs, disks, robots, res, statics):
 @jit
 def n_statics(look):
     """Static sources of :func:`_look`'s tables: obstacles, regions and the walls."""
-    return look[1].shape[0] + 1
+    return look[1].shape[0] + look[4].shape[0] + 1
 
 
 @jit
 def _look(cam):
     """What the per-view functions read of ``cam`` besides its scalars and parts: the
-    palette rows' colour codes, the obstacle prisms, their vertices and the wall faces."""
-    return cam.codes, cam.prisms, cam.vertices, cam.walls
+    palette rows' colour codes, the obstacle prisms, their vertices, the wall faces and
+    the floor regions."""
+    return cam.codes, cam.prisms, cam.vertices, cam.walls, cam.regions
 
 
 @jit
@@ -209,7 +215,7 @@ def observe(poses, disks, items, carried, cam, out, threads):
     over ``threads`` numba threads when there are enough of them (``PARALLEL_VIEWS``): on
     a busy machine a parallel region waits for every thread to be scheduled."""
     params, parts, angles = cam.params, cam.parts, cam.angles
-    look = (cam.codes, cam.prisms, cam.vertices, cam.walls)  # as _look
+    look = (cam.codes, cam.prisms, cam.vertices, cam.walls, cam.regions)  # as _look
     views = poses.shape[0] * poses.shape[1]
     if threads > 1 and views >= PARALLEL_VIEWS:
         _observe_parallel(poses, disks, items, carried, params, parts, angles, look, out,

@@ -28,7 +28,7 @@ from ..appearance import REGION_HEIGHT
 from ..spec import OBSTACLE_SOURCE
 from .scalar import INF, borrow, jit, maxf, minf, pixel_span
 from .segments import KIND_DISK, KIND_REGION
-from .statics import PRISM_COUNT, PRISM_FIRST, PRISM_HEIGHT, prism_shadow
+from .statics import PRISM_COUNT, PRISM_FIRST, PRISM_HEIGHT, disk_cover, prism_shadow
 
 RUN_I = 5   # row, c0, c1, item, colour
 
@@ -125,10 +125,12 @@ def _may_hide(near_c, ac, u0, u1, radius, far, ahead, s0, s1):
 
 @borrow
 def visible_runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, hi, bodies,
-                 prisms, vertices, occlude):
+                 prisms, vertices, occlude, cand_d, n_d, disk_xy, items):
     """Occlusion and columns of the view's segments ``sf``/``si[:n_seg]`` (hidden by the
     bodies of robots ``occ[:n_occ]``, but for the viewer ``own`` and a part's owner, and
-    when ``occlude`` by the obstacles' prisms, but for a face's own: ``statics``):
+    when ``occlude`` by the obstacles' prisms, but for a face's own, and a floor
+    region's by the disks ``cand_d[:n_d]`` (``disk_xy``, ``items``: the trial's) lying on
+    it: ``statics``):
     append the visible runs to ``ri``; return their number (-1: full).
     ``bodies`` ``(N, 6)`` takes each possible occluder's ``_body_bounds``, computed once
     for all segments."""
@@ -176,6 +178,20 @@ def visible_runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, h
             l_, h_ = prism_shadow(sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9], vertices,
                                   int(prisms[o, PRISM_FIRST]), int(prisms[o, PRISM_COUNT]),
                                   prisms[o, PRISM_HEIGHT], ox, oy, prm.height, target_h)
+            if not l_ < h_:
+                continue
+            i = a
+            while i > 0 and lo[i - 1] > l_:
+                lo[i], hi[i] = lo[i - 1], hi[i - 1]
+                i -= 1
+            lo[i], hi[i] = l_, h_
+            a += 1
+        for t in range(n_d if occlude and kind == KIND_REGION else 0):
+            d = cand_d[t]
+            if items[d] == 0:
+                continue
+            l_, h_ = disk_cover(sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9], disk_xy[d, 0] - ox,
+                                disk_xy[d, 1] - oy, prm)
             if not l_ < h_:
                 continue
             i = a

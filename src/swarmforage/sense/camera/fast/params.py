@@ -90,6 +90,7 @@ class CameraInputs(NamedTuple):
     prisms: np.ndarray  # (O, 4) the obstacles (statics.PRISM_* columns)
     vertices: np.ndarray  # (V, 2) their footprints' vertices [m]
     walls: np.ndarray   # (W, 6) the arena walls' inner faces that are blobs (statics)
+    regions: np.ndarray  # (R, 6) the floor regions (statics.region_table)
 
 
 def camera_params(spec: CameraSpec, intr: Intrinsics, disk_radius: float, disk_height: float,

@@ -27,6 +27,12 @@ Shadows (:func:`prism_shadow`)
     robot's LEDs at 4.6 cm behind a 3 cm box, or the top of a tall wall behind a low box),
     whose visible upper part is hidden here.
 
+Floor regions
+    Flat shapes :data:`appearance.REGION_HEIGHT` above the floor (circles, axis-aligned
+    rectangles), blobs when their colour passes the filter (source ``REGION_SOURCE - r``),
+    hidden by the disks lying on them (exactly: :func:`disk_cover`; a disk not drawn hides nothing), by robot bodies and by obstacles.
+    Overlapping regions are both drawn (their runs overlap: one blob).
+
 Walls
     The arena's walls hide nothing inside it (everything is inside). When their colour
     passes the filter their inner faces are blobs (source ``WALL_SOURCE``): vertical
@@ -40,9 +46,10 @@ import math
 
 import numpy as np
 
-from ..spec import OBSTACLE_SOURCE, WALL_SOURCE
+from ..appearance import REGION_HEIGHT
+from ..spec import OBSTACLE_SOURCE, REGION_SOURCE, WALL_SOURCE
 from .scalar import INF, borrow, dot3, maxf, minf, pixel_span
-from .segments import KIND_FACE, _linear_window
+from .segments import KIND_FACE, KIND_REGION, _linear_window
 
 #: Sides of the polygon drawn for a cylinder (circumscribed) and a circular arena's wall
 #: (inscribed): a choice of accuracy (see the module).
@@ -51,6 +58,8 @@ WALL_SIDES = 64
 #: Columns of the ``(O, 4)`` prism table: first vertex, vertex count, height [m], colour
 #: code (``params.NOT_A_BLOB``: no blob pixels).
 PRISM_FIRST, PRISM_COUNT, PRISM_HEIGHT, PRISM_CODE = range(4)
+#: Shapes of the region table (:func:`region_table`).
+REGION_CIRCLE, REGION_RECTANGLE = 0.0, 1.0
 
 
 def _ccw(points: np.ndarray) -> np.ndarray:
@@ -295,3 +304,84 @@ def static_segments(sf, si, m, prm, rows, prisms, vertices, walls, frame):
         if m < 0:
             return -1
     return m
+
+
+def region_table(regions, code_of) -> np.ndarray:
+    """``(R, 6)`` the floor regions: shape (``REGION_CIRCLE`` or ``REGION_RECTANGLE``),
+    centre x, y, then radius, radius (circle) or half width, half depth (rectangle) [m],
+    colour code (``params.NOT_A_BLOB``: not drawn)."""
+    rows = []
+    for region in regions:
+        circle = region.shape == "circle"
+        half = ((region.radius, region.radius) if circle
+                else (region.size[0] / 2.0, region.size[1] / 2.0))
+        rows.append((REGION_CIRCLE if circle else REGION_RECTANGLE, *region.centre, *half,
+                     code_of(region.colour)))
+    return np.asarray(rows, dtype=np.float64).reshape(-1, 6)
+
+
+@borrow
+def region_segments(sf, si, m, prm, rows, regions, frame):
+    """Every floor region that is a blob in one view: its chord on every row's line at
+    ``appearance.REGION_HEIGHT`` (as ``segments.disk_segments``, a circle of its own
+    radius, or a rectangle's two slabs); source ``REGION_SOURCE - r``. Append from ``m``,
+    return the new count (-1: out of room)."""
+    ox, oy = frame[0], frame[1]
+    rx, ry = frame[3], frame[4]
+    c, s = -ry, rx
+    ct, st = prm.ct, prm.st
+    dz = REGION_HEIGHT - prm.height
+    for r in range(regions.shape[0]):
+        code = int(regions[r, 5])
+        if code < 0:
+            continue
+        cx, cy, hx, hy = regions[r, 1] - ox, regions[r, 2] - oy, regions[r, 3], regions[r, 4]
+        s0, lat0 = cx * c + cy * s, cx * rx + cy * ry
+        circle = regions[r, 0] == REGION_CIRCLE
+        for j in range(int(prm.res)):
+            q = rows[0, j]
+            t = dz / (q * ct - st)
+            if not (t > 0 and t >= prm.near and t <= prm.far):
+                continue
+            s_row = t * (ct + q * st)
+            if circle:
+                half_chord2 = hx * hx - (s_row - s0) * (s_row - s0)
+                if not half_chord2 > 0:
+                    continue
+                half_chord = math.sqrt(half_chord2)
+                lo, hi = lat0 - half_chord, lat0 + half_chord
+            else:  # |s_row f + lam r - centre| per axis within the half sizes
+                lo, hi = _linear_window(s_row * c - cx, rx, -hx, hx)
+                a, b = _linear_window(s_row * s - cy, ry, -hy, hy)
+                lo, hi = maxf(lo, a), minf(hi, b)
+                if not lo < hi:
+                    continue
+            if m == sf.shape[0]:
+                return -1
+            sf[m, 0], sf[m, 1] = lo, hi
+            sf[m, 2], sf[m, 3], sf[m, 4], sf[m, 5] = 0.0, 1.0, t, 0.0
+            sf[m, 6], sf[m, 7], sf[m, 8], sf[m, 9] = s_row * c, s_row * s, rx, ry
+            si[m, 0], si[m, 1], si[m, 2], si[m, 3] = j, REGION_SOURCE - r, -1, code
+            si[m, 4] = KIND_REGION
+            m += 1
+    return m
+
+
+@borrow
+def disk_cover(q0x, q0y, qwx, qwy, dx, dy, prm):
+    """The ``lam`` interval of a region segment's trace ``q0 + lam qw`` (relative to the
+    camera) that a disk at ``(dx, dy)`` (relative) hides: the disk lies higher, so a
+    region point ``X`` is hidden when the sight line meets the disk's plane inside it, at
+    ``X k``, ``k = (H - disk_h) / (H - REGION_HEIGHT)``: ``X`` inside the circle of centre
+    ``d / k``, radius ``r / k`` (exact). None: ``(inf, -inf)``."""
+    k = (prm.height - prm.disk_h) / (prm.height - REGION_HEIGHT)
+    wx, wy = q0x - dx / k, q0y - dy / k
+    radius = prm.disk_r / k
+    a2 = qwx * qwx + qwy * qwy
+    b2 = 2.0 * (qwx * wx + qwy * wy)
+    c2 = (wx * wx + wy * wy) - radius * radius
+    disc = b2 * b2 - 4.0 * a2 * c2
+    if not disc > 0:
+        return INF, -INF
+    root = math.sqrt(disc)
+    return (-b2 - root) / (2.0 * a2), (-b2 + root) / (2.0 * a2)
