@@ -163,8 +163,8 @@ def kernel_blobs(views, res, slots):
         bufs = driver.buffers(1, n, 1, 1, res, 1)
         ri = bufs[2]
         ri[:n, 0], ri[:n, 1], ri[:n, 2], ri[:n, 3], ri[:n, 4] = rows, c0, c1, 0, COLOUR_GREEN
-        blobs.view_blobs(ri, n, cam.params[0], cam.angles, (1, 1, 0, 0), 0, v, out, bufs[7], bufs[8],
-                         bufs[9], bufs[10])
+        blobs.view_blobs(ri, n, cam.params[0], cam.angles, (1, 1, 0, 0), 0, v, out, bufs[7],
+                         bufs[8], bufs[9], bufs[10])
     return out
 
 

@@ -147,10 +147,13 @@ def sense_batch(readings: Readings, world, scenario, prox, noise, camera, timer=
 
 
 def camera_inputs(camera, scenario) -> tuple:
-    """The fast camera's kernel inputs for the scenario's dimensions and item colours."""
+    """The fast camera's kernel inputs for the scenario's dimensions, item colours and
+    static world; items move when a group respawns or is carried."""
+    groups = scenario.item_groups
+    moving = any(g.respawn_delay is not None or g.mode == "carry" for g in groups)
     return camera.kernel_inputs(scenario.disks.radius, scenario.disks.height,
-                                scenario.robots.radius, item_palette(scenario.item_groups),
-                                scenario.obstacles, scenario.arena, scenario.regions)
+                                scenario.robots.radius, item_palette(groups),
+                                scenario.obstacles, scenario.arena, scenario.regions, moving)
 
 
 def clear(out: tuple) -> None:

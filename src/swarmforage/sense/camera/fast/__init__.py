@@ -96,19 +96,22 @@ class FastCamera:
 
     def kernel_inputs(self, disk_radius: float, disk_height: float, robot_radius: float,
                       palette: np.ndarray = PAPER_PALETTE, obstacles: tuple = (),
-                      arena=None, regions: tuple = ()) -> CameraInputs:
+                      arena=None, regions: tuple = (), items_move: bool = False
+                      ) -> CameraInputs:
         """What the kernel needs besides the scene's arrays, for these dimensions, item
         ``palette`` (``appearance.item_palette``), ``obstacles`` (``ObstacleSpec``) and
         ``arena`` (``ArenaSpec``: its walls; None: none) and floor ``regions``
-        (``RegionSpec``) (cached): the ``cam`` of ``driver``'s functions."""
+        (``RegionSpec``), and whether items move (respawn or are carried: the disks'
+        culling grid is then not kept between steps) (cached): the ``cam`` of
+        ``driver``'s functions."""
         if self._tables is None:
             self._tables = (part_table(self.parts, self.part_colours, cargo_parts(CARGO_RGB)),
                             angle_table(COARSE_STEP))
         palette = np.ascontiguousarray(palette, dtype=np.float64)
         key = (float(disk_radius), float(disk_height), float(robot_radius),
-               palette.tobytes(), tuple(obstacles), arena, tuple(regions))
+               palette.tobytes(), tuple(obstacles), arena, tuple(regions), bool(items_move))
         if key not in self._inputs:
-            params = camera_params(self.spec, self.intr, *key[:3])
+            params = camera_params(self.spec, self.intr, *key[:3], items_move=items_move)
             self._inputs[key] = CameraInputs(params_record(params), *self._tables,
                                              palette_codes(palette),
                                              *static_tables(obstacles, arena, colour_code_of),

@@ -302,9 +302,10 @@ def trial_views(b, poses, disks, items, carried, cam, blobs, kept_grids, keep):
     """What the views of trial ``b`` share when its robots are observed one by one (on
     threads): the one-trial slices, the culling grids (``kept_grids`` with the robots
     refreshed when ``keep``), and an array for every robot's part normals, to be filled
-    by :func:`robot_normals`."""
+    by :func:`robot_normals`. The disks' grid is not kept when items move
+    (``CameraParams.items_move``)."""
     p, d, c, k, out = trial_slices(b, poses, disks, items, carried, blobs)
-    grids = (with_robots(kept_grids, p, cam.params[0]) if keep
+    grids = (with_robots(kept_grids, p, cam.params[0]) if keep and not cam.params[0].items_move
              else grids_of(p, d, cam.params[0]))
     normals = np.empty((1, poses.shape[1], cam.parts.shape[0], 2))
     return p, d, c, k, out, grids, normals

@@ -15,8 +15,8 @@ above the bodies' tops this 2-D rule over-occludes; the reference camera handles
 exactly.
 
 Obstacles occlude as opaque prisms (``statics.prism_shadow``, where that is exact and
-where not). Of the robots only their *bodies* occlude: the non-saturated wheel faces (tyre, white disc), which stand
-up to 5 mm proud of the body's side, do not hide the few floor-disk pixels lying in that
+where not). Of the robots only their *bodies* occlude: the non-saturated wheel faces
+(tyre, white disc), which stand up to 5 mm proud of the body's side, do not hide the few floor-disk pixels lying in that
 gap under a neighbour's side (they do in the reference camera).
 """
 

@@ -67,6 +67,7 @@ class CameraParams(NamedTuple):
     disk_cell: float    # culling grid cell for disks [m] (DISK_CELL)
     robot_cell: float   # culling grid cell for robots [m] (ROBOT_CELL)
     disk_r2: float      # disk_r squared [m^2]
+    items_move: bool    # items change place (respawn, carried): no disk grid kept
 
 
 #: The record the kernels read :class:`CameraParams` from: one field per field, float64
@@ -94,7 +95,7 @@ class CameraInputs(NamedTuple):
 
 
 def camera_params(spec: CameraSpec, intr: Intrinsics, disk_radius: float, disk_height: float,
-                  robot_radius: float) -> CameraParams:
+                  robot_radius: float, items_move: bool = False) -> CameraParams:
     """The scalars of the kernel, with the culling distances: how far (horizontally, from
     the camera) a floor point on some image row before the far plane can be, and how far
     anything at all inside the image's rays before the far plane can be."""
@@ -116,7 +117,7 @@ def camera_params(spec: CameraSpec, intr: Intrinsics, disk_radius: float, disk_h
               robot_radius, robot_radius + WHEEL_RADIUS, floor_range, robot_range, tan_wedge)
     return CameraParams(*(float(x) for x in values), paper_rule=spec.orientation_rule == "paper",
                         disk_cell=DISK_CELL, robot_cell=ROBOT_CELL,
-                        disk_r2=float(disk_radius) ** 2)
+                        disk_r2=float(disk_radius) ** 2, items_move=bool(items_move))
 
 
 def part_table(parts: PartSet, colours: np.ndarray, cargo: PartSet) -> np.ndarray:

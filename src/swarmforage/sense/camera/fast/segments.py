@@ -21,8 +21,9 @@ along the tangent [m] for parts) and stored as ``SEG_F`` floats (``lam0, lam1``;
 column map ``px(lam) = res/2 + F (x0 + lam xw) / (y0 + lam yw)``, monotone on the segment;
 the floor trace ``Q(lam) = q0 + lam qw``, horizontal position relative to the camera [m])
 and ``SEG_I`` integers (row, source item: disk ``d``, robot ``-(k+1)`` or a static
-source, ``statics``; owning robot ``k`` or -1, colour code, kind ``KIND_*``). Segments are generated disks by index, then robots by index,
-their parts by index, rows upwards: ties downstream are broken in that order.
+source, ``statics``; owning robot ``k`` or -1, colour code, kind ``KIND_*``). Segments
+are generated disks by index, then robots by index, their parts by index, then obstacles,
+walls and regions, rows upwards: ties downstream are broken in that order.
 """
 
 from __future__ import annotations

@@ -30,7 +30,8 @@ Shadows (:func:`prism_shadow`)
 Floor regions
     Flat shapes :data:`appearance.REGION_HEIGHT` above the floor (circles, axis-aligned
     rectangles), blobs when their colour passes the filter (source ``REGION_SOURCE - r``),
-    hidden by the disks lying on them (exactly: :func:`disk_cover`; a disk not drawn hides nothing), by robot bodies and by obstacles.
+    hidden by the disks lying on them (exactly: :func:`disk_cover`; a disk not drawn hides
+    nothing), by robot bodies and by obstacles.
     Overlapping regions are both drawn (their runs overlap: one blob).
 
 Walls
