@@ -182,3 +182,31 @@ def test_red_cylinder_is_a_blob_of_its_width(camera):
     middle = runs.row == SPEC.resolution // 2
     width = runs.c1[middle].max() - runs.c0[middle].min() + 1
     assert abs(width - span) <= 1.5
+
+
+def test_overlapping_regions_the_first_listed_shows(camera):
+    """Where two regions overlap the first listed one is drawn: no pixel is both."""
+    first = RegionSpec(name="a", shape="circle", centre=(0.4, 0.05), radius=0.1, colour=RED)
+    second = RegionSpec(name="b", shape="rectangle", centre=(0.4, -0.05), size=(0.2, 0.2),
+                        colour=BLUE)
+    runs = camera.runs(scene(regions=(first, second)))
+    pix = {s: {(j, i) for j, a, b, t in zip(runs.row, runs.c0, runs.c1, runs.item) if t == s
+               for i in range(a, b + 1)} for s in (REGION_SOURCE, REGION_SOURCE - 1)}
+    alone = camera.runs(scene(regions=(second,)))
+    assert pix[REGION_SOURCE] and pix[REGION_SOURCE - 1]
+    assert not pix[REGION_SOURCE] & pix[REGION_SOURCE - 1]
+    assert sum(alone.c1 - alone.c0 + 1) > len(pix[REGION_SOURCE - 1])
+
+
+def test_paper_rule_zeroes_floor_blobs_only(camera):
+    """Under the paper's orientation rule a low red box seen at an angle keeps its
+    (non-zero) angle and a floor region's blob reports 0 where V-REP's rule gives one."""
+    paper = FastCamera(CameraSpec(orientation_rule="paper"))
+    box = ObstacleSpec(kind="box", centre=(0.15, 0.0), size=(0.06, 0.06), angle_deg=20.0,
+                       height=0.01, colour=RED)
+    nest = RegionSpec(name="nest", shape="rectangle", centre=(0.15, 0.0), size=(0.08, 0.08),
+                      colour=BLUE)
+    turned = scene(poses=((0.0, 0.0, 0.3),), regions=(nest,))
+    assert paper.observe(scene(obstacles=(box,))).orientation[0, 0, 0] != 0.0
+    assert camera.observe(turned).orientation[0, 0, 0] != 0.0
+    assert paper.observe(turned).orientation[0, 0, 0] == 0.0

@@ -294,14 +294,15 @@ def view_blobs(ri, n_runs, prm, angles, counts, b, n, out, work, fwork, row_runs
         k = rank[slot]
         m = count[k]
         item = ri[order[head[k]], 3]
-        mixed = has_robot = False
+        mixed = upright = False
         a, i = 0, head[k]
         while i >= 0:
             run = order[i]
             px[a], px[m + a] = float(ri[run, 1]), float(ri[run, 2])
             py[a] = py[m + a] = float(ri[run, 0])
             mixed = mixed or ri[run, 3] != item
-            has_robot = has_robot or ri[run, 3] < 0
+            src = ri[run, 3]  # a robot, obstacle or wall pixel: not flat on the floor
+            upright = upright or (src < 0 and not (REGION_SOURCE >= src > WALL_SOURCE))
             a += 1
             i = nxt[i]
         orient, cx, cy, w, h = _rectangle_search(px, py, 2 * m, angles)
@@ -318,7 +319,7 @@ def view_blobs(ri, n_runs, prm, angles, counts, b, n, out, work, fwork, row_runs
                 colour = ri[order[pos], 4]
         # dominant source: the blob's one item, or that of most pixels (``_dominant``)
         source = _dominant(ri, order, nxt, head[k], counts, weights) if mixed else item
-        if prm.paper_rule and not has_robot:
+        if prm.paper_rule and not upright:
             orient = 0.0
         out_valid[b, n, slot] = True
         out_f[0, b, n, slot] = size[k] / (res * res)

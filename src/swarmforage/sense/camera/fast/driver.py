@@ -103,7 +103,7 @@ def _view_runs(v, poses, disks, items, carried, prm, parts, look, normals, rows,
         return -1
     return visible_runs(sf, si, m, ri, prm, n, cand_r, n_r if occlude else 0, poses[b],
                         frame, lo, hi, bodies, prisms, vertices, occlude, cand_d, n_d,
-                        disks[b], items[b])
+                        disks[b], items[b], regions)
 
 
 @jit
@@ -113,8 +113,8 @@ def buffers(segments, runs, disks, robots, res, statics):
     :func:`n_statics`); one set per thread, grown when a view needs more."""
     return (np.empty((segments, SEG_F)), np.empty((segments, SEG_I), np.int64),
             np.empty((runs, RUN_I), np.int64), np.empty(disks, np.int64),
-            np.empty(robots, np.int64), np.empty(robots + statics + 1),
-            np.empty(robots + statics + 1), np.empty((8, runs + 1), np.int64),
+            np.empty(robots, np.int64), np.empty(robots + statics + disks + 1),
+            np.empty(robots + statics + disks + 1), np.empty((8, runs + 1), np.int64),
             np.empty((3, 2 * runs)), np.empty((2, res + 1), np.int64),
             np.zeros(disks + robots + statics), np.empty((robots, 6)))
 

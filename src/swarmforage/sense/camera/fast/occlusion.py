@@ -25,10 +25,11 @@ from __future__ import annotations
 import math
 
 from ..appearance import REGION_HEIGHT
-from ..spec import OBSTACLE_SOURCE
+from ..spec import OBSTACLE_SOURCE, REGION_SOURCE
 from .scalar import INF, borrow, jit, maxf, minf, pixel_span
 from .segments import KIND_DISK, KIND_REGION
-from .statics import PRISM_COUNT, PRISM_FIRST, PRISM_HEIGHT, disk_cover, prism_shadow
+from .statics import (PRISM_COUNT, PRISM_FIRST, PRISM_HEIGHT, disk_cover, prism_shadow,
+                      region_cover)
 
 RUN_I = 5   # row, c0, c1, item, colour
 
@@ -124,13 +125,25 @@ def _may_hide(near_c, ac, u0, u1, radius, far, ahead, s0, s1):
 
 
 @borrow
+def _insert(lo, hi, a, l_, h_):
+    """Interval ``(l_, h_)`` into the ``a`` intervals ``lo``/``hi``, by ``lo``, after
+    equal ones (a stable sort); returns the new count."""
+    i = a
+    while i > 0 and lo[i - 1] > l_:
+        lo[i], hi[i] = lo[i - 1], hi[i - 1]
+        i -= 1
+    lo[i], hi[i] = l_, h_
+    return a + 1
+
+
+@borrow
 def visible_runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, hi, bodies,
-                 prisms, vertices, occlude, cand_d, n_d, disk_xy, items):
+                 prisms, vertices, occlude, cand_d, n_d, disk_xy, items, regions):
     """Occlusion and columns of the view's segments ``sf``/``si[:n_seg]`` (hidden by the
     bodies of robots ``occ[:n_occ]``, but for the viewer ``own`` and a part's owner, and
     when ``occlude`` by the obstacles' prisms, but for a face's own, and a floor
     region's by the disks ``cand_d[:n_d]`` (``disk_xy``, ``items``: the trial's) lying on
-    it: ``statics``):
+    it and the ``regions`` listed before it: ``statics``):
     append the visible runs to ``ri``; return their number (-1: full).
     ``bodies`` ``(N, 6)`` takes each possible occluder's ``_body_bounds``, computed once
     for all segments."""
@@ -162,13 +175,7 @@ def visible_runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, h
                 continue
             cx, cy = bodies[t, 0], bodies[t, 1]
             l_, h_ = _shadow_interval(sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9], cx, cy, radius)
-            # insert by lo, after equal ones (a stable sort)
-            i = a
-            while i > 0 and lo[i - 1] > l_:
-                lo[i], hi[i] = lo[i - 1], hi[i - 1]
-                i -= 1
-            lo[i], hi[i] = l_, h_
-            a += 1
+            a = _insert(lo, hi, a, l_, h_)
         item, kind = si[s, 1], si[s, 4]
         target_h = (prm.disk_h if kind == KIND_DISK
                     else REGION_HEIGHT if kind == KIND_REGION else -1.0)
@@ -180,12 +187,7 @@ def visible_runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, h
                                   prisms[o, PRISM_HEIGHT], ox, oy, prm.height, target_h)
             if not l_ < h_:
                 continue
-            i = a
-            while i > 0 and lo[i - 1] > l_:
-                lo[i], hi[i] = lo[i - 1], hi[i - 1]
-                i -= 1
-            lo[i], hi[i] = l_, h_
-            a += 1
+            a = _insert(lo, hi, a, l_, h_)
         for t in range(n_d if occlude and kind == KIND_REGION else 0):
             d = cand_d[t]
             if items[d] == 0:
@@ -194,12 +196,12 @@ def visible_runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, h
                                 disk_xy[d, 1] - oy, prm)
             if not l_ < h_:
                 continue
-            i = a
-            while i > 0 and lo[i - 1] > l_:
-                lo[i], hi[i] = lo[i - 1], hi[i - 1]
-                i -= 1
-            lo[i], hi[i] = l_, h_
-            a += 1
+            a = _insert(lo, hi, a, l_, h_)
+        for g in range(REGION_SOURCE - item if kind == KIND_REGION else 0):
+            l_, h_ = region_cover(sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9], regions, g, ox, oy)
+            if not l_ < h_:
+                continue
+            a = _insert(lo, hi, a, l_, h_)
         lam0, lam1 = sf[s, 0], sf[s, 1]
         x0, xw, y0, yw = sf[s, 2], sf[s, 3], sf[s, 4], sf[s, 5]
         reach = -INF

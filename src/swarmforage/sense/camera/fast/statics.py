@@ -32,7 +32,7 @@ Floor regions
     rectangles), blobs when their colour passes the filter (source ``REGION_SOURCE - r``),
     hidden by the disks lying on them (exactly: :func:`disk_cover`; a disk not drawn hides
     nothing), by robot bodies and by obstacles.
-    Overlapping regions are both drawn (their runs overlap: one blob).
+    Where regions overlap, the one listed first shows (:func:`region_cover`).
 
 Walls
     The arena's walls hide nothing inside it (everything is inside). When their colour
@@ -386,3 +386,27 @@ def disk_cover(q0x, q0y, qwx, qwy, dx, dy, prm):
         return INF, -INF
     root = math.sqrt(disc)
     return (-b2 - root) / (2.0 * a2), (-b2 + root) / (2.0 * a2)
+
+
+@borrow
+def region_cover(q0x, q0y, qwx, qwy, regions, r, ox, oy):
+    """The ``lam`` interval of a region segment's trace (relative to the camera at ``(ox,
+    oy)``) that region ``r`` covers: a region listed earlier lies over a later one on the
+    same plane (exact). None: ``(inf, -inf)``."""
+    cx, cy, hx, hy = regions[r, 1] - ox, regions[r, 2] - oy, regions[r, 3], regions[r, 4]
+    if regions[r, 0] == REGION_CIRCLE:
+        wx, wy = q0x - cx, q0y - cy
+        a2 = qwx * qwx + qwy * qwy
+        b2 = 2.0 * (qwx * wx + qwy * wy)
+        c2 = (wx * wx + wy * wy) - hx * hx
+        disc = b2 * b2 - 4.0 * a2 * c2
+        if not disc > 0:
+            return INF, -INF
+        root = math.sqrt(disc)
+        return (-b2 - root) / (2.0 * a2), (-b2 + root) / (2.0 * a2)
+    lo, hi = _linear_window(q0x - cx, qwx, -hx, hx)
+    a, b = _linear_window(q0y - cy, qwy, -hy, hy)
+    lo, hi = maxf(lo, a), minf(hi, b)
+    if not lo < hi:
+        return INF, -INF
+    return lo, hi
