@@ -210,3 +210,18 @@ def test_paper_rule_zeroes_floor_blobs_only(camera):
     assert paper.observe(scene(obstacles=(box,))).orientation[0, 0, 0] != 0.0
     assert camera.observe(turned).orientation[0, 0, 0] != 0.0
     assert paper.observe(turned).orientation[0, 0, 0] == 0.0
+
+
+def test_a_robot_overtops_a_low_box(camera):
+    """A 3 cm box hides a neighbour's wheels but not its LEDs (4.6 cm) above the box's top
+    as the camera (2.8 cm) sees it: the sight lines rise over the box."""
+    poses = [(0.0, 0.0, 0.0), (0.3, 0.0, np.pi / 2)]
+    box = ObstacleSpec(kind="box", centre=(0.15, 0.0), size=(0.02, 0.3), height=0.03,
+                       colour=WHITE)
+    tall = ObstacleSpec(kind="box", centre=(0.15, 0.0), size=(0.02, 0.3), height=0.1,
+                        colour=WHITE)
+    runs = lambda obstacles: camera.runs(scene(poses=poses, obstacles=obstacles))
+    bare, low = runs(()), runs((box,))
+    assert 0 < len(low.row) < len(bare.row)
+    assert low.row.min() > bare.row.min()  # the low rows (wheels) hidden
+    assert len(runs((tall,)).row) == 0

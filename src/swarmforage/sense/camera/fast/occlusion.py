@@ -14,8 +14,7 @@ intervals leaves the visible pieces of the segment, whose pixel centres are its 
 above the bodies' tops this 2-D rule over-occludes; the reference camera handles that case
 exactly.
 
-Obstacles occlude as opaque prisms (``statics.prism_shadow``, where that is exact and
-where not). Of the robots only their *bodies* occlude: the non-saturated wheel faces
+Obstacles occlude as opaque prisms, exactly (``statics.prism_shadow``). Of the robots only their *bodies* occlude: the non-saturated wheel faces
 (tyre, white disc), which stand up to 5 mm proud of the body's side, do not hide the few floor-disk pixels lying in that
 gap under a neighbour's side (they do in the reference camera).
 """
@@ -24,10 +23,9 @@ from __future__ import annotations
 
 import math
 
-from ..appearance import REGION_HEIGHT
 from ..spec import OBSTACLE_SOURCE, REGION_SOURCE
 from .scalar import INF, borrow, jit, maxf, minf, pixel_span
-from .segments import KIND_DISK, KIND_REGION
+from .segments import KIND_REGION
 from .statics import (PRISM_COUNT, PRISM_FIRST, PRISM_HEIGHT, disk_cover, prism_shadow,
                       region_cover)
 
@@ -138,12 +136,13 @@ def _insert(lo, hi, a, l_, h_):
 
 @borrow
 def visible_runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, hi, bodies,
-                 prisms, vertices, occlude, cand_d, n_d, disk_xy, items, regions):
+                 prisms, vertices, occlude, cand_d, n_d, disk_xy, items, regions, rows, poly):
     """Occlusion and columns of the view's segments ``sf``/``si[:n_seg]`` (hidden by the
     bodies of robots ``occ[:n_occ]``, but for the viewer ``own`` and a part's owner, and
     when ``occlude`` by the obstacles' prisms, but for a face's own, and a floor
     region's by the disks ``cand_d[:n_d]`` (``disk_xy``, ``items``: the trial's) lying on
-    it and the ``regions`` listed before it: ``statics``):
+    it and the ``regions`` listed before it: ``statics``; ``rows``: the image rows'
+    geometry, ``poly``: room for a clipped footprint):
     append the visible runs to ``ri``; return their number (-1: full).
     ``bodies`` ``(N, 6)`` takes each possible occluder's ``_body_bounds``, computed once
     for all segments."""
@@ -177,14 +176,15 @@ def visible_runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, h
             l_, h_ = _shadow_interval(sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9], cx, cy, radius)
             a = _insert(lo, hi, a, l_, h_)
         item, kind = si[s, 1], si[s, 4]
-        target_h = (prm.disk_h if kind == KIND_DISK
-                    else REGION_HEIGHT if kind == KIND_REGION else -1.0)
+        q = rows[0, si[s, 0]]
+        slope = (q * prm.ct - prm.st) / (prm.ct + q * prm.st)  # height gain per forward m
         for o in range(prisms.shape[0] if occlude else 0):
             if item == OBSTACLE_SOURCE - o:
                 continue
             l_, h_ = prism_shadow(sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9], vertices,
                                   int(prisms[o, PRISM_FIRST]), int(prisms[o, PRISM_COUNT]),
-                                  prisms[o, PRISM_HEIGHT], ox, oy, prm.height, target_h)
+                                  prisms[o, PRISM_HEIGHT], ox, oy, fx, fy, slope, prm.height,
+                                  poly)
             if not l_ < h_:
                 continue
             a = _insert(lo, hi, a, l_, h_)

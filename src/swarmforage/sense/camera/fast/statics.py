@@ -17,15 +17,10 @@ Obstacles
 Shadows (:func:`prism_shadow`)
     The floor points hidden by a convex footprint seen from the camera (outside it) form a
     convex region, the footprint plus its shadow: inside the cone of the two silhouette
-    vertices and beyond every edge facing the camera. A row segment's trace line meets it in
-    one interval. This is exact for a target point no higher than the prism when the camera
-    is no higher either (the sight line stays below the top); for a floor target (disks,
-    regions) behind a prism lower than the camera it is made exact by also requiring the
-    point to lie before the far edges scaled by ``(H - z) / (H - h)`` from the camera (the
-    sight line falls below the top ``h`` only until then). Where it over-occludes: a robot
-    part or another obstacle's face that rises above a lower prism in front of it (e.g. a
-    robot's LEDs at 4.6 cm behind a 3 cm box, or the top of a tall wall behind a low box),
-    whose visible upper part is hidden here.
+    vertices and beyond every edge facing the camera. Every sight line of an image row lies
+    in that row's plane, where the prism's part below its top is the footprint clipped by
+    one line; the shadow of that clipped polygon on a segment's trace is exact, for targets
+    at any height (floor disks, regions, robot parts, faces of other obstacles and walls).
 
 Floor regions
     Flat shapes :data:`appearance.REGION_HEIGHT` above the floor (circles, axis-aligned
@@ -56,6 +51,8 @@ from .segments import KIND_FACE, KIND_REGION, _linear_window
 #: (inscribed): a choice of accuracy (see the module).
 CYLINDER_SIDES = 32
 WALL_SIDES = 64
+#: Room for a prism footprint clipped by one line (a cylinder's, the largest, plus one).
+CLIP_ROOM = CYLINDER_SIDES + 1
 #: Columns of the ``(O, 4)`` prism table: first vertex, vertex count, height [m], colour
 #: code (``params.NOT_A_BLOB``: no blob pixels).
 PRISM_FIRST, PRISM_COUNT, PRISM_HEIGHT, PRISM_CODE = range(4)
@@ -231,41 +228,54 @@ def top_segments(sf, si, m, prm, rows, vertices, first_v, n_v, height, frame, it
 
 
 @borrow
-def prism_shadow(q0x, q0y, qwx, qwy, vertices, first_v, n_v, height, ox, oy, cam_h,
-                 target_h):
-    """The ``lam`` interval of trace ``q0 + lam qw`` (relative to the camera at ``(ox,
-    oy)``, height ``cam_h``) the prism hides (see the module; ``target_h`` < 0: a target
-    of unknown height, the 2-D rule); none is ``(inf, -inf)``, and none when the camera
-    stands inside the footprint or the target is not below a prism lower than the
-    camera."""
-    low = height < cam_h
-    if low and target_h >= 0 and not target_h < height:
+def _clip(poly, vertices, first_v, n_v, ox, oy, fx, fy, bound, below):
+    """The footprint ``vertices[first_v:first_v + n_v]`` relative to the camera ``(ox,
+    oy)``, clipped to the half-plane ``P . f <= bound`` (``below``) or ``>= bound``, into
+    ``poly`` (room for ``n_v + 1`` vertices, counter-clockwise); returns its count."""
+    n = 0
+    for e in range(n_v):
+        v0, v1 = first_v + e, first_v + (e + 1) % n_v
+        ax, ay = vertices[v0, 0] - ox, vertices[v0, 1] - oy
+        bx, by = vertices[v1, 0] - ox, vertices[v1, 1] - oy
+        ga, gb = ax * fx + ay * fy - bound, bx * fx + by * fy - bound
+        if not below:
+            ga, gb = -ga, -gb
+        if ga <= 0:
+            poly[n, 0], poly[n, 1] = ax, ay
+            n += 1
+        if (ga < 0 < gb) or (gb < 0 < ga):
+            w = ga / (ga - gb)
+            poly[n, 0], poly[n, 1] = ax + w * (bx - ax), ay + w * (by - ay)
+            n += 1
+    return n
+
+
+@borrow
+def _polygon_shadow(q0x, q0y, qwx, qwy, poly, n_v):
+    """The ``lam`` interval of trace ``q0 + lam qw`` hidden by the convex polygon
+    ``poly[:n_v]`` (counter-clockwise, relative to the camera): inside the cone of its
+    silhouette vertices and beyond every edge facing the camera (see the module); none
+    is ``(inf, -inf)``, also when the camera is inside it."""
+    if n_v < 3:
         return INF, -INF
-    scale = (cam_h - target_h) / (cam_h - height) if low and target_h >= 0 else INF
     cx, cy = 0.0, 0.0
     for e in range(n_v):
-        cx += vertices[first_v + e, 0] - ox
-        cy += vertices[first_v + e, 1] - oy
+        cx += poly[e, 0]
+        cy += poly[e, 1]
     cx, cy = cx / n_v, cy / n_v
     lo, hi = -INF, INF
     prev_front = False
     n_front = 0
     for e in range(n_v + 1):  # edge n_v repeats edge 0, to test the last vertex
-        v0 = first_v + e % n_v
-        v1 = first_v + (e + 1) % n_v
-        ax, ay = vertices[v0, 0] - ox, vertices[v0, 1] - oy
-        nx, ny = vertices[v1, 1] - vertices[v0, 1], -(vertices[v1, 0] - vertices[v0, 0])
+        v0, v1 = e % n_v, (e + 1) % n_v
+        ax, ay = poly[v0, 0], poly[v0, 1]
+        nx, ny = poly[v1, 1] - ay, -(poly[v1, 0] - ax)
         front = -(nx * ax + ny * ay) > 0
-        if e < n_v:
-            g1 = nx * qwx + ny * qwy
-            if front:
-                n_front += 1
-                a, b = _linear_window(nx * (q0x - ax) + ny * (q0y - ay), g1, -INF, 0.0)
-                lo, hi = maxf(lo, a), minf(hi, b)
-            elif scale < INF:
-                a, b = _linear_window(nx * (q0x - scale * ax) + ny * (q0y - scale * ay), g1,
-                                      -INF, 0.0)
-                lo, hi = maxf(lo, a), minf(hi, b)
+        if e < n_v and front:
+            n_front += 1
+            a, b = _linear_window(nx * (q0x - ax) + ny * (q0y - ay), nx * qwx + ny * qwy,
+                                  -INF, 0.0)
+            lo, hi = maxf(lo, a), minf(hi, b)
         if e > 0 and front != prev_front:  # a silhouette vertex: a side of the cone
             side = ax * cy - ay * cx
             g0, g1 = ax * q0y - ay * q0x, ax * qwy - ay * qwx
@@ -273,9 +283,29 @@ def prism_shadow(q0x, q0y, qwx, qwy, vertices, first_v, n_v, height, ox, oy, cam
                     else _linear_window(g0, g1, -INF, 0.0))
             lo, hi = maxf(lo, a), minf(hi, b)
         prev_front = front
-    if n_front == 0 or not lo < hi:  # camera inside (no edge faces it), or missed
+    if n_front == 0 or not lo < hi:
         return INF, -INF
     return lo, hi
+
+
+@borrow
+def prism_shadow(q0x, q0y, qwx, qwy, vertices, first_v, n_v, height, ox, oy, fx, fy,
+                 slope, cam_h, poly):
+    """The ``lam`` interval of a row segment's trace ``q0 + lam qw`` (relative to the
+    camera at ``(ox, oy)``, height ``cam_h``, looking along ``f`` on the floor) that a
+    prism hides. Every sight line of the row lies in the row's plane, on which a point
+    ``P`` (relative) is at height ``cam_h + slope P . f``: the prism's part below its top
+    there is its footprint clipped to ``P . f <= (height - cam_h) / slope`` (rising rows;
+    ``>=`` for falling ones), whose 2-D shadow is exact (``poly``: room for the clipped
+    polygon)."""
+    if abs(slope) < 1e-12:
+        if not cam_h <= height:
+            return INF, -INF
+        n = _clip(poly, vertices, first_v, n_v, ox, oy, fx, fy, INF, True)
+    else:
+        n = _clip(poly, vertices, first_v, n_v, ox, oy, fx, fy, (height - cam_h) / slope,
+                  slope > 0)
+    return _polygon_shadow(q0x, q0y, qwx, qwy, poly, n)
 
 
 @borrow
