@@ -14,18 +14,23 @@ intervals leaves the visible pieces of the segment, whose pixel centres are its 
 above the bodies' tops this 2-D rule over-occludes; the reference camera handles that case
 exactly.
 
-Obstacles occlude as opaque prisms, exactly (``statics.prism_shadow``). Of the robots only their *bodies* occlude: the non-saturated wheel faces
-(tyre, white disc), which stand up to 5 mm proud of the body's side, do not hide the few floor-disk pixels lying in that
-gap under a neighbour's side (they do in the reference camera).
+Obstacles occlude as opaque prisms, exactly (``statics.prism_shadow``). Of the robots only
+their *bodies* occlude, and a carrier's wheel faces its own cargo (``_wheel_cover``): the
+non-saturated wheel faces (tyre, white disc), which stand up to 5 mm proud of the body's
+side, do not hide the few floor-disk pixels lying in that gap under a neighbour's side, nor
+other robots' parts behind them (they do in the reference camera). Robot bodies hide
+everything behind them by the 2-D rule, also the upper part of a taller obstacle or wall
+behind (over-occlusion: the reference shows it above the body's top).
 """
 
 from __future__ import annotations
 
 import math
 
+from ..appearance import WHEEL_RADIUS
 from ..spec import OBSTACLE_SOURCE, REGION_SOURCE
 from .scalar import INF, borrow, jit, maxf, minf, pixel_span
-from .segments import KIND_REGION
+from .segments import KIND_CARGO, KIND_REGION, _linear_window
 from .statics import (PRISM_COUNT, PRISM_FIRST, PRISM_HEIGHT, disk_cover, prism_shadow,
                       region_cover)
 
@@ -135,6 +140,46 @@ def _insert(lo, hi, a, l_, h_):
 
 
 @borrow
+def _wheel_cover(q0x, q0y, qwx, qwy, cx, cy, heading, side, radius, slope, cam_h, fx, fy):
+    """The ``lam`` interval of a cargo segment's trace ``q0 + lam qw`` hidden by its own
+    robot's wheel face on ``side`` (+1 left, -1 right): the face (a disc of
+    ``WHEEL_RADIUS`` on the body's tangent plane, ``appearance``) stands proud of the body
+    and hides the cargo decals behind it, as in the reference camera. In the row's plane
+    (height ``cam_h + slope P . f``) the face is a chord of the disc; its 2-D shadow is
+    exact. ``(cx, cy)``: the robot's centre relative to the camera. None: ``(inf, -inf)``."""
+    nx, ny = math.cos(heading + side * 0.5 * math.pi), math.sin(heading + side * 0.5 * math.pi)
+    tx, ty = cx + radius * nx, cy + radius * ny  # the face's centre line, relative
+    if not -(tx * nx + ty * ny) > 0:  # the camera sees the face's back
+        return INF, -INF
+    gx, gy = -ny, nx
+    z0 = cam_h + slope * (tx * fx + ty * fy) - WHEEL_RADIUS  # height over the centre
+    z1 = slope * (gx * fx + gy * fy)
+    # u^2 + (z0 + z1 u)^2 <= R^2
+    a2 = 1.0 + z1 * z1
+    b2 = 2.0 * z0 * z1
+    c2 = z0 * z0 - WHEEL_RADIUS * WHEEL_RADIUS
+    disc = b2 * b2 - 4.0 * a2 * c2
+    if not disc > 0:
+        return INF, -INF
+    root = math.sqrt(disc)
+    u0, u1 = (-b2 - root) / (2.0 * a2), (-b2 + root) / (2.0 * a2)
+    ax, ay = tx + u0 * gx, ty + u0 * gy
+    bx, by = tx + u1 * gx, ty + u1 * gy
+    turn = ax * by - ay * bx
+    if turn < 0:
+        ax, ay, bx, by, turn = bx, by, ax, ay, -turn
+    lo, hi = _linear_window(ax * q0y - ay * q0x, ax * qwy - ay * qwx, 0.0, INF)
+    a, b = _linear_window(q0x * by - q0y * bx, qwx * by - qwy * bx, 0.0, INF)
+    lo, hi = maxf(lo, a), minf(hi, b)
+    # beyond the chord: on the far side of its line (n . X >= n . A, n away from the camera)
+    a, b = _linear_window(-nx * (q0x - tx) - ny * (q0y - ty), -nx * qwx - ny * qwy, 0.0, INF)
+    lo, hi = maxf(lo, a), minf(hi, b)
+    if not lo < hi:
+        return INF, -INF
+    return lo, hi
+
+
+@borrow
 def visible_runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, hi, bodies,
                  prisms, vertices, occlude, cand_d, n_d, disk_xy, items, regions, rows, poly):
     """Occlusion and columns of the view's segments ``sf``/``si[:n_seg]`` (hidden by the
@@ -197,6 +242,13 @@ def visible_runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, h
             if not l_ < h_:
                 continue
             a = _insert(lo, hi, a, l_, h_)
+        for side in range(2 if kind == KIND_CARGO else 0):
+            k = owner
+            l_, h_ = _wheel_cover(sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9], trial_xy[k, 0] - ox,
+                                  trial_xy[k, 1] - oy, trial_xy[k, 2], 1.0 - 2.0 * side,
+                                  radius, slope, prm.height, fx, fy)
+            if l_ < h_:
+                a = _insert(lo, hi, a, l_, h_)
         for g in range(REGION_SOURCE - item if kind == KIND_REGION else 0):
             l_, h_ = region_cover(sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9], regions, g, ox, oy)
             if not l_ < h_:

@@ -40,7 +40,7 @@ SEG_F = 10  # lam0, lam1, x0, xw, y0, yw, q0x, q0y, qwx, qwy
 SEG_I = 5   # row, item, owner, colour, kind
 #: Segment kinds (``SEG_I``'s last column): what a segment shows, for the shadows of
 #: obstacles (``statics.prism_shadow``: floor targets lie at a known height).
-KIND_DISK, KIND_PART, KIND_FACE, KIND_REGION = range(4)
+KIND_DISK, KIND_PART, KIND_FACE, KIND_REGION, KIND_CARGO = range(5)
 
 
 @jit
@@ -179,11 +179,11 @@ def robot_segments(sf, si, m, prm, rows, parts, codes, carried, b, k, poses, nor
     rx_, ry_ = poses[b, k, 0], poses[b, k, 1]
     cargo = codes[carried[b, k]]
     for p in range(parts.shape[0]):
-        colour = int(parts[p, PART_COLOUR])
+        colour, kind = int(parts[p, PART_COLOUR]), KIND_PART
         if colour < 0:
             if cargo < 0:
                 continue
-            colour = cargo
+            colour, kind = cargo, KIND_CARGO
         nx, ny = normals[b, k, p, 0], normals[b, k, p, 1]
         tx, ty = rx_ + body_radius * nx, ry_ + body_radius * ny
         if not (ox - tx) * nx + (oy - ty) * ny > 0:
@@ -197,17 +197,18 @@ def robot_segments(sf, si, m, prm, rows, parts, codes, carried, b, k, poses, nor
                         math.sqrt(hl * hl + hw * hw), prm.near, prm.far, prm.focal,
                         prm.half, prm.res):
             continue
-        m = _part_segments(sf, si, m, prm, rows, parts, p, colour, b, k, poses, normals,
-                           frame)
+        m = _part_segments(sf, si, m, prm, rows, parts, p, colour, kind, b, k, poses,
+                           normals, frame)
         if m < 0:
             return -1
     return m
 
 
 @borrow
-def _part_segments(sf, si, m, prm, rows, parts, p, colour, b, k, poses, normals, frame):
+def _part_segments(sf, si, m, prm, rows, parts, p, colour, kind, b, k, poses, normals,
+                   frame):
     """Part ``p`` of robot ``k`` (facing the camera) of trial ``b`` in one view: append
-    its row segments, of colour code ``colour``."""
+    its row segments, of colour code ``colour`` and ``kind``."""
     res, focal, half, near, far = (prm.res, prm.focal, prm.half, prm.near,
                                    prm.far)
     body_radius = prm.robot_r
@@ -282,7 +283,7 @@ def _part_segments(sf, si, m, prm, rows, parts, p, colour, b, k, poses, normals,
             return -1
         sf[m, 0], sf[m, 1], sf[m, 2], sf[m, 3], sf[m, 4], sf[m, 5] = lam0, lam1, x0, xw, y0, yw
         sf[m, 6], sf[m, 7], sf[m, 8], sf[m, 9] = relx, rely, tgx, tgy
-        si[m, 0], si[m, 1], si[m, 2], si[m, 3], si[m, 4] = j, -(k + 1), k, colour, KIND_PART
+        si[m, 0], si[m, 1], si[m, 2], si[m, 3], si[m, 4] = j, -(k + 1), k, colour, kind
         m += 1
     return m
 
