@@ -60,7 +60,7 @@ def _view_runs(v, poses, disks, items, carried, prm, parts, look, normals, rows,
     ``occlude``; returns their number, -1 when a buffer was too small. ``items``: the
     palette row each disk shows, ``carried``: each robot's cargo, ``look``: the palette
     rows' colour codes and the static tables (:func:`_look`)."""
-    sf, si, ri, cand_d, cand_r, lo, hi, _, _, _, _, bodies, _ = bufs
+    sf, si, ri, cand_d, cand_r, lo, hi, _, _, _, _, bodies, _, _ = bufs
     d_start, d_index, r_start, r_index, half, d_cells, r_cells = grids
     robots = poses.shape[1]
     b, n = v // robots, v % robots
@@ -103,7 +103,7 @@ def _view_runs(v, poses, disks, items, carried, prm, parts, look, normals, rows,
         return -1
     return visible_runs(sf, si, m, ri, prm, n, cand_r, n_r if occlude else 0, poses[b],
                         frame, lo, hi, bodies, prisms, vertices, occlude, cand_d, n_d,
-                        disks[b], items[b], regions, rows, bufs[12])
+                        disks[b], items[b], regions, rows, bufs[12], bufs[13])
 
 
 @jit
@@ -117,7 +117,7 @@ def buffers(segments, runs, disks, robots, res, statics):
             np.empty(robots + statics + disks + 1), np.empty((8, runs + 1), np.int64),
             np.empty((3, 2 * runs)), np.empty((2, res + 1), np.int64),
             np.zeros(disks + robots + statics), np.empty((robots, 6)),
-            np.empty((CLIP_ROOM, 2)))
+            np.empty((CLIP_ROOM, 2)), np.empty((CLIP_ROOM, 2)))
 
 
 @jit

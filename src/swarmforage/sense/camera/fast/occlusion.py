@@ -30,9 +30,9 @@ import math
 from ..appearance import WHEEL_RADIUS
 from ..spec import OBSTACLE_SOURCE, REGION_SOURCE
 from .scalar import INF, borrow, jit, maxf, minf, pixel_span
-from .segments import KIND_CARGO, KIND_REGION, _linear_window
-from .statics import (PRISM_COUNT, PRISM_FIRST, PRISM_HEIGHT, disk_cover, prism_shadow,
-                      region_cover)
+from .segments import KIND_CARGO, KIND_FACE, KIND_REGION, _linear_window
+from .statics import (PRISM_COUNT, PRISM_FIRST, PRISM_HEIGHT, body_shadow, disk_cover,
+                      prism_shadow, region_cover)
 
 RUN_I = 5   # row, c0, c1, item, colour
 
@@ -181,13 +181,14 @@ def _wheel_cover(q0x, q0y, qwx, qwy, cx, cy, heading, side, radius, slope, cam_h
 
 @borrow
 def visible_runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, hi, bodies,
-                 prisms, vertices, occlude, cand_d, n_d, disk_xy, items, regions, rows, poly):
+                 prisms, vertices, occlude, cand_d, n_d, disk_xy, items, regions, rows, poly,
+                 ring):
     """Occlusion and columns of the view's segments ``sf``/``si[:n_seg]`` (hidden by the
     bodies of robots ``occ[:n_occ]``, but for the viewer ``own`` and a part's owner, and
     when ``occlude`` by the obstacles' prisms, but for a face's own, and a floor
     region's by the disks ``cand_d[:n_d]`` (``disk_xy``, ``items``: the trial's) lying on
     it and the ``regions`` listed before it: ``statics``; ``rows``: the image rows'
-    geometry, ``poly``: room for a clipped footprint):
+    geometry, ``poly``, ``ring``: room for a clipped footprint and a body's polygon):
     append the visible runs to ``ri``; return their number (-1: full).
     ``bodies`` ``(N, 6)`` takes each possible occluder's ``_body_bounds``, computed once
     for all segments."""
@@ -211,6 +212,9 @@ def visible_runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, h
         s0 = (e0x * rx + e0y * ry) / a0 if ahead else 0.0
         s1 = (e1x * rx + e1y * ry) / a1 if ahead else 0.0
         a = 0
+        item, kind = si[s, 1], si[s, 4]
+        q = rows[0, si[s, 0]]
+        slope = (q * prm.ct - prm.st) / (prm.ct + q * prm.st)  # height gain per forward m
         for t in range(n_occ):
             k = occ[t]
             if k == own or k == owner or not _may_hide(
@@ -218,11 +222,13 @@ def visible_runs(sf, si, n_seg, ri, prm, own, occ, n_occ, trial_xy, frame, lo, h
                     s0, s1):
                 continue
             cx, cy = bodies[t, 0], bodies[t, 1]
-            l_, h_ = _shadow_interval(sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9], cx, cy, radius)
+            if kind == KIND_FACE:  # obstacles and walls rise above bodies: see body_shadow
+                l_, h_ = body_shadow(sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9], cx, cy, radius,
+                                     fx, fy, slope, prm.height, ring, poly)
+            else:
+                l_, h_ = _shadow_interval(sf[s, 6], sf[s, 7], sf[s, 8], sf[s, 9], cx, cy,
+                                          radius)
             a = _insert(lo, hi, a, l_, h_)
-        item, kind = si[s, 1], si[s, 4]
-        q = rows[0, si[s, 0]]
-        slope = (q * prm.ct - prm.st) / (prm.ct + q * prm.st)  # height gain per forward m
         for o in range(prisms.shape[0] if occlude else 0):
             if item == OBSTACLE_SOURCE - o:
                 continue

@@ -42,7 +42,7 @@ import math
 
 import numpy as np
 
-from ..appearance import REGION_HEIGHT
+from ..appearance import BODY_HEIGHT, REGION_HEIGHT
 from ..spec import OBSTACLE_SOURCE, REGION_SOURCE, WALL_SOURCE
 from .scalar import INF, borrow, dot3, maxf, minf, pixel_span
 from .segments import KIND_FACE, KIND_REGION, _linear_window
@@ -306,6 +306,20 @@ def prism_shadow(q0x, q0y, qwx, qwy, vertices, first_v, n_v, height, ox, oy, fx,
         n = _clip(poly, vertices, first_v, n_v, ox, oy, fx, fy, (height - cam_h) / slope,
                   slope > 0)
     return _polygon_shadow(q0x, q0y, qwx, qwy, poly, n)
+
+
+@borrow
+def body_shadow(q0x, q0y, qwx, qwy, cx, cy, radius, fx, fy, slope, cam_h, ring, poly):
+    """:func:`prism_shadow` of a robot body at ``(cx, cy)`` (relative to the camera) for
+    an obstacle's or wall's face, which can rise above the body's top: the body as a prism
+    of ``appearance.BODY_HEIGHT`` over the :data:`CYLINDER_SIDES`-gon circumscribing its
+    circle (``ring``: room for it; up to 0.5 % of the radius wide of the circle)."""
+    r = radius / math.cos(math.pi / CYLINDER_SIDES)
+    for e in range(CYLINDER_SIDES):
+        a = 2.0 * math.pi * e / CYLINDER_SIDES
+        ring[e, 0], ring[e, 1] = cx + r * math.cos(a), cy + r * math.sin(a)
+    return prism_shadow(q0x, q0y, qwx, qwy, ring, 0, CYLINDER_SIDES, BODY_HEIGHT, 0.0, 0.0,
+                        fx, fy, slope, cam_h, poly)
 
 
 @borrow
