@@ -1,25 +1,29 @@
 """The fast camera: every robot's blobs for a whole batch, analytically, compiled (numba).
 
-Instead of drawing pixels it computes, for every flat object a camera can see (floor disks;
-the saturated rectangles of other robots, see ``appearance``), the exact stretch of pixel
-centres it covers in every image row it crosses, removes the stretches hidden by robot
-bodies (exact 2-D shadow intervals), and runs V-REP's blob rules on the resulting runs:
-8-connected merging (touching disks and robot parts merge, whatever their colours), pixel
-counts, V-REP's minimum-area rectangle for orientation / position / box, the colour of the
-pixel at the reported position, and the dominant source.
+Instead of drawing pixels it computes, for every flat object a camera can see (floor disks
+in their palette colour; the saturated rectangles of other robots and of the cargo they
+carry, see ``appearance``; the faces of saturated obstacles and arena walls and saturated
+floor regions, see ``statics``), the exact stretch of pixel centres it covers in every
+image row it crosses, removes the stretches hidden by robot bodies, obstacles, disks lying
+on regions (shadow intervals, ``occlusion``), and runs V-REP's blob rules on the resulting
+runs: 8-connected merging (touching objects merge, whatever their colours), pixel counts,
+V-REP's minimum-area rectangle for orientation / position / box, the colour of the pixel at
+the reported position, and the dominant source.
 
 Modules, one per concern: ``params`` (the typed inputs: :class:`CameraParams`,
 :class:`CameraInputs`), ``culling`` (which disks and robots a view looks at), ``segments``
-(row segments of disks and robot parts), ``occlusion`` (shadow intervals, runs),
-``blobs`` (V-REP's blob rules on runs), ``driver`` (a view, a batch, the step's
-functions), ``scalar`` (shared helpers).
+(row segments of disks and robot parts), ``statics`` (obstacles, walls, regions: tables,
+segments, shadows), ``occlusion`` (shadow intervals, runs), ``blobs`` (V-REP's blob rules
+on runs), ``driver`` (a view, a batch, the step's functions), ``scalar`` (shared helpers).
 
 Where it is not pixel-exact (measured against ``ReferenceCamera``, see the tests: 100 %
-of 1467 reference blobs agree on the test scenes): only robot *bodies* occlude here, so the
-non-saturated wheel faces (tyre, white disc), which stand up to 5 mm proud of the body's
-side, do not hide the few floor-disk pixels lying in that gap under a neighbour's side
-(they do in the reference; 2 of ~8300 blobs checked differed by a few pixels); and with the
-camera above the bodies' tops (not the e-puck's case) the 2-D shadow rule over-occludes.
+of 1467 reference blobs agree on the paper's test scenes): only robot *bodies* occlude
+here (and a carrier's wheel faces its own cargo), so the non-saturated wheel faces (tyre,
+white disc), which stand up to 5 mm proud of the body's side, do not hide the few pixels
+lying in that gap under a neighbour's side (they do in the reference; 2 of ~8300 blobs
+checked differed by a few pixels); with the camera above the bodies' tops (not the
+e-puck's case) the 2-D shadow rule over-occludes; cylinders and a circular arena's wall
+are drawn as polygons (``statics``), and a wall's top is never drawn.
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ Obstacles
     clockwise), from the floor to its height: a box's or a wall's four corners
     (``ObstacleSpec.corners``); a cylinder's footprint is the regular
     :data:`CYLINDER_SIDES`-gon circumscribing its circle (not exact: its outline lies up to
-    ``r (1 / cos(pi / n) - 1)`` = 0.5 % of the radius outside the circle, and its side is
+    ``r (1 / cos(pi / n) - 1)`` = 0.12 % of the radius outside the circle, and its side is
     drawn as flat faces). Its vertical faces facing the camera are flat rectangles on
     vertical planes, cut by the row planes like a robot part (``segments``); its top face
     is a horizontal polygon, seen only from above (a prism lower than the camera), cut like
@@ -49,8 +49,8 @@ from .segments import KIND_FACE, KIND_REGION, _linear_window
 
 #: Sides of the polygon drawn for a cylinder (circumscribed) and a circular arena's wall
 #: (inscribed): a choice of accuracy (see the module).
-CYLINDER_SIDES = 32
-WALL_SIDES = 64
+CYLINDER_SIDES = 64
+WALL_SIDES = 256
 #: Room for a prism footprint clipped by one line (a cylinder's, the largest, plus one).
 CLIP_ROOM = CYLINDER_SIDES + 1
 #: Columns of the ``(O, 4)`` prism table: first vertex, vertex count, height [m], colour
@@ -313,7 +313,7 @@ def body_shadow(q0x, q0y, qwx, qwy, cx, cy, radius, fx, fy, slope, cam_h, ring, 
     """:func:`prism_shadow` of a robot body at ``(cx, cy)`` (relative to the camera) for
     an obstacle's or wall's face, which can rise above the body's top: the body as a prism
     of ``appearance.BODY_HEIGHT`` over the :data:`CYLINDER_SIDES`-gon circumscribing its
-    circle (``ring``: room for it; up to 0.5 % of the radius wide of the circle)."""
+    circle (``ring``: room for it; up to 0.12 % of the radius wide of the circle)."""
     r = radius / math.cos(math.pi / CYLINDER_SIDES)
     for e in range(CYLINDER_SIDES):
         a = 2.0 * math.pi * e / CYLINDER_SIDES
