@@ -140,7 +140,11 @@ def sense_batch(readings: Readings, world, scenario, prox, noise, camera, timer=
         seen = camera.observe(CameraScene(
             poses=world.poses, disks_xy=world.disks_xy, collected=collected,
             disk_radius=scenario.disks.radius, disk_height=scenario.disks.height,
-            robot_radius=scenario.robots.radius))
+            robot_radius=scenario.robots.radius,
+            item_colour=np.where(collected, 2, 1).astype(np.int8),  # as looks_of
+            palette=item_palette(scenario.item_groups),
+            carried=np.zeros(world.poses.shape[:2], np.int8), obstacles=scenario.obstacles,
+            regions=scenario.regions, arena=scenario.arena))
         store_blobs(readings, seen)
     if timer is not None:
         timer.lap("sense: camera")
