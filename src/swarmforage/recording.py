@@ -109,7 +109,7 @@ def scene_meta(scenario: "Scenario", round_number: int,
     static world (arena shape, obstacles, regions) and the items' palette."""
     cam, prox = scenario.camera, scenario.proximity
     moving = {"item_groups": [g.name for g in scenario.item_groups]
-              } if items_move(scenario) else {}
+              } if scenario.items_move else {}
     return moving | {
         "scenario": scenario.name, "round": round_number, "dt": scenario.physics.dt,
         "state_names": list(state_names), "arena_side": scenario.arena.side,
@@ -129,14 +129,7 @@ def scene_meta(scenario: "Scenario", round_number: int,
     }
 
 
-def items_move(scenario: "Scenario") -> bool:
-    """Whether items move or vanish (a group carries or respawns): a replay then needs
-    their positions and colours per frame (the paper's disks only turn red)."""
-    return any(g.mode == "carry" or g.respawn_delay is not None
-               for g in scenario.item_groups)
-
-
-#: Per-frame item arrays a recording has when items move (:func:`items_move`).
+#: Per-frame item arrays a recording has when items move (``Scenario.items_move``).
 _ITEM_FRAMES = ("item_xy", "item_colour", "carried", "score")
 #: The arrays of a recording file besides the ``blob_*`` ones.
 _ARRAYS = ("seeds", "times", "poses", "wheels", "state", "proximity", "disks_xy",
@@ -166,7 +159,7 @@ class Recording:
     ``times`` ``(T,)`` [s] are the times of the recorded states (the state *before* the step
     at that time was taken, with the sensing and the decision made from it).
 
-    When items move (:func:`items_move`), ``item_xy`` ``(R, T, D, 2)`` float32 [m] and
+    When items move (``Scenario.items_move``), ``item_xy`` ``(R, T, D, 2)`` float32 [m] and
     ``item_colour`` ``(R, T, D)`` int8 (palette rows, ``meta["palette"]``; 0 = not
     drawn: carried or gone) hold them per frame, and ``carried`` ``(R, T, N)`` int8 the
     palette row of what each robot carries (0: nothing); else all three are None
@@ -334,7 +327,7 @@ class RecordBlock(NamedTuple):
     blob_source: np.ndarray
     #: ``(R, T, D, 2)`` / ``(R, T, D)`` items' positions and palette rows, ``(R, T, N)``
     #: the palette row each robot carries (D = N = 0 when items do not move:
-    #: ``items_move``).
+    #: ``Scenario.items_move``).
     item_xy: np.ndarray
     item_colour: np.ndarray
     carried: np.ndarray

@@ -406,6 +406,14 @@ class Scenario:
         return self.items or (self.disks,)
 
     @property
+    def items_move(self) -> bool:
+        """Whether items move or vanish (a group carries or respawns): replays then keep
+        their positions and colours per frame and the camera re-grids them every step
+        (the paper's disks only turn red)."""
+        return any(g.mode == "carry" or g.respawn_delay is not None
+                   for g in self.item_groups)
+
+    @property
     def item_count(self) -> int:
         """Number of items of every group."""
         return sum(g.n for g in self.item_groups)

@@ -29,7 +29,7 @@ from . import sense
 from .accel import jit, jit_inline, jit_parallel, parallel_enabled
 from .act import act_batch, act_params, act_trial
 from .controllers.compiled import CompiledController, decide, specialised
-from .recording import items_move, record_block, record_trial, recorded_frames
+from .recording import record_block, record_trial, recorded_frames
 from .sense import proximity
 from .sense.camera.fast import driver as camera
 from .task.items import MAX_EVENTS, event_bound, item_params
@@ -65,7 +65,7 @@ def conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm,
 @jit
 def run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
               memory, keys, state, command, act_prm, items, wkeys, events, evcount, newly,
-              collected, record, counts):
+              record, counts):
     """Steps ``first .. first + steps - 1`` of trial ``b``. Every array is the whole
     batch's; the trial reads and writes its own rows. ``noise[k]``: the sensor noise of
     the state sensed after step ``first + k``; ``keys``: the controllers' stream keys,
@@ -82,40 +82,41 @@ def run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam, ct
         conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm, items,
                        wkeys, events, evcount, newly, record, counts)
         bufs, grids = sense.sense_trial(b, world, obs, blob_floats, prox, noise[k], cam,
-                                        collected, near, bufs, rows, grids, steady)
+                                        near, bufs, rows, grids, steady)
 
 
 @jit
 def run_serial(first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
                memory, keys, state, command, act_prm, items, wkeys, events, evcount, newly,
-               collected, record, counts):
+               record, counts):
     """:func:`run_trial` for every trial, one after the other."""
     for b in range(world.poses.shape[0]):
         run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam,
                   ctl, memory, keys, state, command, act_prm, items, wkeys, events, evcount,
-                  newly, collected, record, counts)
+                  newly, record, counts)
 
 
 @jit_parallel
 def run_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
                  memory, keys, state, command, act_prm, items, wkeys, events, evcount, newly,
-               collected, record, counts):
+               record, counts):
     """:func:`run_trial` for every trial, trials spread over numba's threads."""
     for b in numba.prange(world.poses.shape[0]):
         run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam,
                   ctl, memory, keys, state, command, act_prm, items, wkeys, events, evcount,
-                  newly, collected, record, counts)
+                  newly, record, counts)
 
 
 @jit_parallel
 def run_robots_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, cam,
                         ctl, memory, keys, state, command, act_prm, items, wkeys, events,
-                        evcount, newly, collected, record, counts, chunks):
+                        evcount, newly, record, counts, chunks):
     """:func:`run_trial`'s steps for a batch of few, large trials: each robot's sensing and
     its next decision, in ``chunks`` shares, spread over numba's threads (they read the
     state only and write the robot's own rows), the act stage on one (contacts couple the
     robots)."""
     poses, disks = world.poses, world.disks_xy
+    item_colour, carried = world.item_colour, world.carried
     batch, robots, n_disks = poses.shape[0], poses.shape[1], disks.shape[1]
     chunks = min(robots, chunks)
     blobs = (blob_floats, obs.blob_colour, obs.blob_source, obs.blob_valid, obs.blob_count)
@@ -130,11 +131,9 @@ def run_robots_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, 
         for b in range(batch):
             conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm,
                            items, wkeys, events, evcount, newly, record, counts)
-            sense.collected_of(b, world.collected_by, collected)
             xy, grid = proximity.trial_grid(b, poses, prox)
-            p, d_, c, out, grids, normals = camera.trial_views(b, poses, disks, collected,
-                                                               cam, blobs, kept_grids,
-                                                               batch == 1)
+            p, d_, c, k_, out, grids, normals = camera.trial_views(
+                b, poses, disks, item_colour, carried, cam, blobs, kept_grids, batch == 1)
             for chunk in numba.prange(chunks):  # every view reads every robot's normals
                 for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
                     camera.robot_normals(normals, p, cam, i)
@@ -145,8 +144,8 @@ def run_robots_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, 
                 for i in range(chunk * robots // chunks, (chunk + 1) * robots // chunks):
                     proximity.read_robot(b, i, poses, prox, noise[k], obs.proximity, near,
                                          xy, grid, trig)
-                    bufs = camera.observe_view(i, p, d_, c, cam, normals, rows, grids,
-                                               bufs, out)
+                    bufs = camera.observe_view(i, p, d_, c, k_, cam, normals, rows,
+                                               grids, bufs, out)
                     if k + 1 < steps:
                         state[b, i] = decide(ctl, obs, b, i, step + 1, (step + 1) * dt,
                                              memory, keys[b], command)
@@ -210,7 +209,7 @@ class Stepper:
                                   sc.disks.collect_radius, sc.arena, sc.obstacles)
         self.items = item_params(sc)
         #: Items a recording keeps per frame: all when they move, else none.
-        self.recorded_items = self.items.group.size if items_move(sc) else 0
+        self.recorded_items = self.items.group.size if sc.items_move else 0
         #: The item events drained so far, ``(E, 5)`` int64 blocks: trial (batch index),
         #: item, robot, step, kind (``results.EVENT_KINDS``), in order per trial.
         self.events: list[np.ndarray] = []
@@ -294,7 +293,6 @@ class Stepper:
         prox = self.proximity
         command = np.empty((batch, robots, 2))
         newly = np.empty(world.collected_by.shape, np.int64)
-        collected = np.empty(world.collected_by.shape, np.bool_)
         state = np.ascontiguousarray(s.controller_state, dtype=np.int8)
         s.controller_state = state
         run = _pick_loop(batch, robots, type(ctl))
@@ -319,7 +317,7 @@ class Stepper:
                                          self.recorded_items)
             run(first, chunk, sim.dt, world, obs, readings.blob_floats, prox, noise, cam,
                 ctl.params(), ctl.memory, ctl.context.rng.keys, state, command, self.act_prm,
-                self.items, sim.rng.keys, events, evcount, newly, collected, record, counts)
+                self.items, sim.rng.keys, events, evcount, newly, record, counts)
             if sim.recorder is not None:
                 sim.recorder.add_block([step * sim.dt for step in times],
                                        recorded_frames(record))

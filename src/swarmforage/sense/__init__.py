@@ -32,6 +32,7 @@ import numpy as np
 
 from ..accel import jit_inline, threads
 from . import proximity
+from .camera.appearance import item_palette
 from .camera.fast import driver as camera_driver
 from .camera.spec import BlobObservation, CameraScene
 
@@ -96,22 +97,15 @@ def allocate(batch: int, robots: int, sensors: int, slots: int, wheels: np.ndarr
 
 
 @jit_inline
-def collected_of(b, collected_by, collected):
-    """Trial ``b``'s disks collected so far (they show red to the camera)."""
-    for d in range(collected_by.shape[1]):
-        collected[b, d] = collected_by[b, d] >= 0
-
-
-@jit_inline
-def sense_trial(b, world, obs, blob_floats, prox, noise, cam, collected, near, bufs, rows,
-                grids, steady):
-    """Trial ``b``'s proximity readings and camera blobs into ``obs``; returns the camera's
-    buffers and culling grids, kept between steps."""
+def sense_trial(b, world, obs, blob_floats, prox, noise, cam, near, bufs, rows, grids,
+                steady):
+    """Trial ``b``'s proximity readings and camera blobs into ``obs`` (the items as the
+    world shows them: ``item_colour``, ``carried``); returns the camera's buffers and
+    culling grids, kept between steps."""
     proximity.read_trial(b, world.poses, prox, noise, obs.proximity, near)
-    collected_of(b, world.collected_by, collected)
     blobs = (blob_floats, obs.blob_colour, obs.blob_source, obs.blob_valid, obs.blob_count)
-    return camera_driver.observe_trial(b, world.poses, world.disks_xy, collected, cam, blobs,
-                                       bufs, rows, grids, steady)
+    return camera_driver.observe_trial(b, world.poses, world.disks_xy, world.item_colour,
+                                       world.carried, cam, blobs, bufs, rows, grids, steady)
 
 
 def sense_batch(readings: Readings, world, scenario, prox, noise, camera, timer=None
@@ -126,22 +120,28 @@ def sense_batch(readings: Readings, world, scenario, prox, noise, camera, timer=
     if hasattr(camera, "kernel_inputs"):
         out = readings.camera_out()
         clear(out)
-        camera_driver.observe(world.poses, world.disks_xy, collected,
+        camera_driver.observe(world.poses, world.disks_xy, world.item_colour, world.carried,
                               camera_inputs(camera, scenario), out, threads())
     else:
         seen = camera.observe(CameraScene(
             poses=world.poses, disks_xy=world.disks_xy, collected=collected,
             disk_radius=scenario.disks.radius, disk_height=scenario.disks.height,
-            robot_radius=scenario.robots.radius))
+            robot_radius=scenario.robots.radius,
+            item_colour=world.item_colour, palette=item_palette(scenario.item_groups),
+            carried=world.carried, obstacles=scenario.obstacles,
+            regions=scenario.regions, arena=scenario.arena))
         store_blobs(readings, seen)
     if timer is not None:
         timer.lap("sense: camera")
 
 
 def camera_inputs(camera, scenario) -> tuple:
-    """The fast camera's kernel inputs for the scenario's dimensions."""
+    """The fast camera's kernel inputs for the scenario's dimensions, item colours and
+    static world; items move when a group respawns or is carried."""
     return camera.kernel_inputs(scenario.disks.radius, scenario.disks.height,
-                                scenario.robots.radius)
+                                scenario.robots.radius, item_palette(scenario.item_groups),
+                                scenario.obstacles, scenario.arena, scenario.regions,
+                                scenario.items_move)
 
 
 def clear(out: tuple) -> None:
