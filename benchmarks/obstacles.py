@@ -23,9 +23,9 @@ COUNTS = (0, 10, 100)
 def with_boxes(scenario, count: int, seed: int = 0):
     """``scenario`` with ``count`` boxes at least 15 cm from every robot's start pose and
     every disk."""
-    starts = np.concatenate([scenario.initial_poses(r)[:, :2]
-                             for r in range(scenario.robots.n_rounds)]
-                            + [scenario.disk_positions()])
+    starts = np.concatenate([scenario.robot_poses(r)[:, :2]
+                             for r in range(1, scenario.robots.n_rounds + 1)]
+                            + [scenario.item_positions()])
     floor = Floor(scenario.arena)
     rng = np.random.default_rng(seed)
     boxes: list[ObstacleSpec] = []
