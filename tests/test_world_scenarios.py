@@ -5,6 +5,7 @@ seeds, and the nest-foraging controller delivers at least half of its 20 items o
 from __future__ import annotations
 
 import importlib.util
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -14,6 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 _spec = importlib.util.spec_from_file_location("world_numbers",
                                                ROOT / "tools" / "world_numbers.py")
 world_numbers = importlib.util.module_from_spec(_spec)
+sys.modules["world_numbers"] = world_numbers  # its dataclass looks its module up
 _spec.loader.exec_module(world_numbers)
 
 #: Master seed of the fresh runs: not the shipped scenarios' 2019, so their trials differ.
