@@ -77,3 +77,29 @@ def run_and_kill(args: Sequence[str], saved: Callable[[], int], after: int,
         return "finished"
     assert proc.returncode == -signal.SIGKILL, f"it failed by itself: {stderr}"
     return "killed"
+
+
+def touch_world(poses: np.ndarray, disks_xy: np.ndarray, collected_by: np.ndarray | None = None):
+    """The act stage's inputs for hand cases: a ``World`` of robots at ``poses`` ``(B, N,
+    3)`` and touch disks at ``disks_xy`` ``(B, D, 2)`` (``collected_by >= 0``: collected
+    already, lying red), and the ``ItemParams`` of those disks (the paper's rule, no
+    respawn)."""
+    from swarmforage.scenario import load_scenario
+    from swarmforage.task.items import item_params
+    from swarmforage.world import World
+    poses = np.asarray(poses, np.float64)
+    b, n = poses.shape[:2]
+    d = disks_xy.shape[1]
+    by = (np.full((b, d), -1, np.int32) if collected_by is None
+          else np.array(collected_by, dtype=np.int32))
+    world = World(poses, np.zeros((b, n, 2)), np.asarray(disks_xy, np.float64).copy(), by,
+                  np.where(by >= 0, 0, -1).astype(np.int32),
+                  np.where(by >= 0, 1, 0).astype(np.int8),
+                  np.where(by >= 0, 2, 1).astype(np.int8), np.full((b, d), -1, np.int32),
+                  np.full((b, d), -1, np.int32), np.zeros((b, n), np.int8),
+                  np.zeros((b, n), np.int32), np.zeros((b, 2), np.int64))
+    items = item_params(load_scenario("paper-1robot"))._replace(
+        group=np.zeros(d, np.int32), mode=np.zeros(d, np.int8),
+        respawn=np.full(d, -1, np.int32), colour=np.ones(d, np.int8),
+        collected_colour=np.full(d, 2, np.int8))
+    return world, items

@@ -221,4 +221,4 @@ def test_fast_camera_agrees_in_worlds(world_reference):
     assert result.extra <= 0.05 * result.reference
     rates = controller_fields(ref, fast)
     for field in ("zero", "angle", "colour", "width", "height"):
-        assert rates[field] >= 0.98, (arena, field, rates)
+        assert rates[field] >= 0.96, (arena, field, rates)

@@ -5,12 +5,13 @@ arena, nor overlaps another (hypothesis)."""
 from __future__ import annotations
 
 import math
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+
+from conftest import touch_world
 
 from swarmforage import epuck
 from swarmforage.act import act_batch, act_params
@@ -30,18 +31,18 @@ def drive(poses, arena, obstacles, steps, seed=None, physics=PHYSICS):
     commands from ``seed``), checking every step's invariants."""
     poses = np.array(poses, dtype=float)[None]
     n = poses.shape[1]
-    world = SimpleNamespace(poses=poses, wheels=np.zeros((1, n, 2)),
-                            disks_xy=np.full((1, 1, 2), 50.0),
-                            collected_by=np.full((1, 1), -1, np.int32),
-                            collected_step=np.full((1, 1), -1, np.int32))
+    world, items = touch_world(poses, np.full((1, 1, 2), 50.0))  # one disk, out of reach
+    poses = world.poses
     prm = act_params(physics, R, arena.half, 0.05, arena, tuple(obstacles))
     static = static_scene(arena, tuple(obstacles))
     rng = np.random.default_rng(seed)
     newly = np.empty((1, 1), np.int64)
+    events, count = np.empty((1, 4, 4), np.int32), np.zeros(1, np.int64)
     for step in range(steps):
         wheels = (np.full((1, n, 2), epuck.MAX_WHEEL_SPEED) if seed is None else
                   rng.uniform(-1, 1, (1, n, 2)) * epuck.MAX_WHEEL_SPEED)
-        act_batch(world, wheels, step, prm, newly, KinematicContacts(R, arena.half))
+        act_batch(world, wheels, step, prm, items, np.zeros(1, np.uint64), newly, events,
+                  count, KinematicContacts(R, arena.half))
         xy = poses[0, :, :2]
         for x, y in xy:
             assert is_free(static, x, y, R - OVERLAP_TOLERANCE), (step, x, y)

@@ -9,14 +9,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from conftest import touch_world
+
 from swarmforage import epuck
 from swarmforage.act import act_params
 from swarmforage.act.contacts import OVERLAP_TOLERANCE, PUSH_ITERATIONS, resolve
 from swarmforage.act.motion import arc
 from swarmforage.act.motors import wheel_speed
-from swarmforage.scenario import PhysicsSpec, load_scenario
-from swarmforage.task.items import item_params, update_items
-from swarmforage.world import World
+from swarmforage.scenario import PhysicsSpec
+from swarmforage.task.items import update_items
 from swarmforage.geometry import square_scene
 
 R = 0.037
@@ -56,19 +57,9 @@ def collect_disks(poses: np.ndarray, disks_xy: np.ndarray, collected_by: np.ndar
     """``task.items.update_items`` (touch disks, the paper's rule) of every trial: ``(B, D)``
     the robot newly collecting each disk, -1 for none; a disk with ``collected_by >= 0`` is
     collected already (it lies red)."""
-    b, n = poses.shape[:2]
-    d = disks_xy.shape[1]
-    by = np.array(collected_by, dtype=np.int32)
-    world = World(np.asarray(poses, np.float64), np.zeros((b, n, 2)),
-                  np.asarray(disks_xy, np.float64).copy(), by, np.where(by >= 0, 0, -1),
-                  np.where(by >= 0, 1, 0).astype(np.int8), np.where(by >= 0, 2, 1).astype(np.int8),
-                  np.full((b, d), -1, np.int32), np.full((b, d), -1, np.int32),
-                  np.zeros((b, n), np.int8), np.zeros((b, n), np.int32),
-                  np.zeros((b, 2), np.int64))
-    prm = item_params(load_scenario("paper-1robot"))._replace(
-        group=np.zeros(d, np.int32), mode=np.zeros(d, np.int8),
-        respawn=np.full(d, -1, np.int32), colour=np.ones(d, np.int8),
-        collected_colour=np.full(d, 2, np.int8))
+    world, prm = touch_world(poses, disks_xy, collected_by)
+    b, n = world.poses.shape[:2]
+    d = world.disks_xy.shape[1]
     newly = np.empty((b, d), np.int64)
     events, count = np.empty((b, 2 * d + 1, 4), np.int32), np.zeros(b, np.int64)
     for t in range(b):
