@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, NamedTuple, get_type_hints
 
 import numpy as np
 
@@ -125,6 +125,18 @@ def square_scene(half: float) -> StaticScene:
     """The :class:`StaticScene` of the bare square arena ``|x|, |y| <= half`` [m]."""
     from .arena import ArenaSpec
     return static_scene(ArenaSpec(side=2.0 * float(half)))
+
+
+def with_static_scene(fields: type, name: str) -> type:
+    """The NamedTuple ``name``: the fields of the NamedTuple class ``fields``, then
+    :class:`StaticScene`'s as ``static_<field>``. A stage's parameters carry the scene flat
+    because numba's parallel loops take no NamedTuple nested in another (:func:`static_fields`
+    fills them, :func:`static_of` gives the scene back)."""
+    hints = [*get_type_hints(fields).items(),
+             *((f"static_{k}", t) for k, t in get_type_hints(StaticScene).items())]
+    cls = NamedTuple(name, hints)
+    cls.__doc__, cls.__module__, cls.__qualname__ = fields.__doc__, fields.__module__, name
+    return cls
 
 
 def static_fields(static: StaticScene) -> dict:

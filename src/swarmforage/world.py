@@ -11,29 +11,17 @@ import numpy as np
 from .scenario import Scenario
 
 
-class World(NamedTuple):
-    """The world's arrays as the compiled stages take them (see :class:`WorldState`)."""
-
-    poses: np.ndarray
-    wheels: np.ndarray
-    disks_xy: np.ndarray
-    collected_by: np.ndarray
-    collected_step: np.ndarray
-    item_state: np.ndarray
-    item_colour: np.ndarray
-    carried_by: np.ndarray
-    respawn_step: np.ndarray
-    carried: np.ndarray
-    carrying: np.ndarray
-    tally: np.ndarray
-
-
 #: :class:`WorldState`'s arrays in :class:`World`'s order, with their dtypes.
 _ARRAYS = (("poses", np.float64), ("wheels", np.float64), ("disks_xy", np.float64),
            ("collected_by", np.int32), ("collected_step", np.int32),
            ("item_state", np.int8), ("item_colour", np.int8), ("carried_by", np.int32),
            ("respawn_step", np.int32), ("carried", np.int8), ("carrying", np.int32),
            ("tally", np.int64))
+
+
+#: The world's arrays as the compiled stages take them, :data:`_ARRAYS` in order (see
+#: :class:`WorldState`).
+World = NamedTuple("World", [(name, np.ndarray) for name, _ in _ARRAYS])
 
 
 @dataclass

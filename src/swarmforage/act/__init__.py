@@ -17,7 +17,8 @@ import numba
 import numpy as np
 
 from .. import epuck
-from ..geometry import square_scene, static_fields, static_of, static_scene
+from ..geometry import (square_scene, static_fields, static_of, static_scene,
+                        with_static_scene)
 from ..accel import jit, jit_parallel, parallel_enabled
 from ..task.items import update_items
 from .contacts import (OVERLAP_TOLERANCE, PUSH_ITERATIONS, KinematicContacts, make_contacts,
@@ -39,8 +40,9 @@ PARALLEL_ROBOTS = 2000
 
 
 
-class ActParams(NamedTuple):
-    """The act stage's scalars (:func:`act_params`)."""
+class _ActFields(NamedTuple):
+    """The act stage's scalars (:func:`act_params`), then the walls and obstacles robots
+    stay out of as ``static_*`` fields (``geometry.with_static_scene``)."""
 
     #: Sub-step [s]: ``physics.dt / physics.substeps``.
     h: float
@@ -68,25 +70,9 @@ class ActParams(NamedTuple):
     tolerance: float
     #: Push iterations of contact resolution (``contacts.PUSH_ITERATIONS``).
     iterations: int
-    #: The walls and obstacles robots stay out of: ``geometry.static_scene``'s fields
-    #: (``geometry.static_fields``; ``geometry.static_of`` gives the scene back).
-    static_shape: int
-    static_half_x: float
-    static_half_y: float
-    static_radius: float
-    static_segments: np.ndarray
-    static_circles: np.ndarray
-    static_walls: int
-    static_boxes: np.ndarray
-    static_x0: float
-    static_y0: float
-    static_cell: float
-    static_nx: int
-    static_ny: int
-    static_start: np.ndarray
-    static_items: np.ndarray
-    static_margin: float
-    static_solid: bool
+
+
+ActParams = with_static_scene(_ActFields, "ActParams")
 
 
 @functools.lru_cache(maxsize=32)
@@ -119,16 +105,12 @@ def _motors(b, wheels, command, prm):
 
 
 @jit
-def _collect_trial(b, world, step, prm, items, keys, newly, xy, near, events, count):
-    """Trial ``b``'s items from its robots' positions ``xy`` ``(N, 2)`` (``task.items``;
-    ``keys``: the trials' world stream keys; ``events``/``count``: the event buffer)."""
-    update_items(b, xy, step, keys[b], world, items, prm.collect2, newly, near, events,
-                 count)
-
-
-@jit
-def _act(b, world, command, step, prm, items, keys, newly, events, count):
-    """:func:`act_trial` (what the loops over trials call)."""
+def act_trial(b, world, command, step, prm, items, keys, newly, events, count):
+    """The kinematic act stage of trial ``b`` of ``world`` (a :class:`~swarmforage.world.
+    World`), in place: per sub-step the motors, every robot's arc, contacts; then the
+    items (``items``: ``task.items.ItemParams``; ``keys``: the trials' world stream keys)
+    at ``step`` (``newly[b]``: the robot taking each item, -1), events appended to
+    ``events[b]`` (``count[b]`` of them)."""
     poses, wheels = world.poses, world.wheels
     n = poses.shape[1]
     previous = np.empty((n, 2))
@@ -147,28 +129,20 @@ def _act(b, world, command, step, prm, items, keys, newly, events, count):
                 push, stuck, static_of(prm))
         for i in range(n):
             poses[b, i, 0], poses[b, i, 1] = xy[i, 0], xy[i, 1]
-    _collect_trial(b, world, step, prm, items, keys, newly, xy, near, events, count)
-
-
-@jit
-def act_trial(b, world, command, step, prm, items, keys, newly, events, count):
-    """The kinematic act stage of trial ``b`` of ``world`` (a :class:`~swarmforage.world.
-    World`), in place: per sub-step the motors, every robot's arc, contacts; then the
-    items (``items``: ``task.items.ItemParams``) at ``step`` (``newly[b]``: the robot
-    taking each item, -1), events appended to ``events[b]`` (``count[b]`` of them)."""
-    _act(b, world, command, step, prm, items, keys, newly, events, count)
+    update_items(b, xy, step, keys[b], world, items, prm.collect2, newly, near, events,
+                 count)
 
 
 @jit
 def _act_serial(world, command, step, prm, items, keys, newly, events, count):
     for b in range(world.poses.shape[0]):
-        _act(b, world, command, step, prm, items, keys, newly, events, count)
+        act_trial(b, world, command, step, prm, items, keys, newly, events, count)
 
 
 @jit_parallel
 def _act_parallel(world, command, step, prm, items, keys, newly, events, count):
     for b in numba.prange(world.poses.shape[0]):
-        _act(b, world, command, step, prm, items, keys, newly, events, count)
+        act_trial(b, world, command, step, prm, items, keys, newly, events, count)
 
 
 @jit
@@ -181,8 +155,8 @@ def _motors_batch(wheels, command, prm):
 def _collect_batch(world, step, prm, items, keys, newly, events, count):
     near = np.empty(max(world.poses.shape[1], 1), np.int64)
     for b in range(world.poses.shape[0]):
-        _collect_trial(b, world, step, prm, items, keys, newly,
-                       world.poses[b, :, :2].copy(), near, events, count)
+        update_items(b, world.poses[b, :, :2].copy(), step, keys[b], world, items,
+                     prm.collect2, newly, near, events, count)
 
 
 def act_batch(world: World, command: np.ndarray, step: int, prm: ActParams, items,

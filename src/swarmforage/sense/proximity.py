@@ -22,7 +22,8 @@ import numpy as np
 
 from ..accel import jit
 from ..geometry import (CIRCLE, POLYGON, SQUARE, cell_range, nearest_on_segment, shape_count,
-                        square_scene, static_fields, static_of, static_scene)
+                        square_scene, static_fields, static_of, static_scene,
+                        with_static_scene)
 from ..neighbours import DENSE_LIMIT, maybe_grid, neighbours
 from ..rng import TrialRandom
 
@@ -39,9 +40,10 @@ NOISE_STREAM = 1
 
 
 
-class ProximityParams(NamedTuple):
+class _ProximityFields(NamedTuple):
     """What the kernels read of the sensors and the scene (from ``ProximitySpec``, the
-    decoded V-REP scene, and the arena and body sizes); :func:`proximity_params`."""
+    decoded V-REP scene, and the arena and body sizes); :func:`proximity_params`; then the
+    arena's walls and the obstacles as ``static_*`` fields (``geometry.with_static_scene``)."""
 
     #: ``(S,)`` sensor directions [rad] relative to the heading (:func:`sensor_angles`).
     angles: np.ndarray
@@ -61,25 +63,9 @@ class ProximityParams(NamedTuple):
     no_detection: float
     #: Whether detections get the noise array added (noise_std > 0 and a random source).
     noisy: bool
-    #: The arena's walls and the obstacles: ``geometry.static_scene``'s fields
-    #: (``geometry.static_fields``; ``geometry.static_of`` gives the scene back).
-    static_shape: int
-    static_half_x: float
-    static_half_y: float
-    static_radius: float
-    static_segments: np.ndarray
-    static_circles: np.ndarray
-    static_walls: int
-    static_boxes: np.ndarray
-    static_x0: float
-    static_y0: float
-    static_cell: float
-    static_nx: int
-    static_ny: int
-    static_start: np.ndarray
-    static_items: np.ndarray
-    static_margin: float
-    static_solid: bool
+
+
+ProximityParams = with_static_scene(_ProximityFields, "ProximityParams")
 
 
 def sensor_angles(spec: ProximitySpec) -> np.ndarray:
@@ -333,21 +319,10 @@ def read_robot(b, i, poses, prm, noise, out, near, xy, grid, trig):
     for a in range(count):
         j = near[a]
         for s in range(sensors):
-            cos_psi, sin_psi = trig[s, 0], trig[s, 1]
-            dx = poses[b, j, 0] - (x + ring * cos_psi)
-            dy = poses[b, j, 1] - (y + ring * sin_psi)
-            rho = math.hypot(dx, dy)
-            inside = dx * cos_psi + dy * sin_psi >= rho * cos_half
-            best = max(rho - radius, 0.0) if inside else np.inf
-            for edge in range(2):
-                ux, uy = trig[s, 2 + 2 * edge], trig[s, 3 + 2 * edge]
-                along = dx * ux + dy * uy
-                cross = dx * uy - dy * ux
-                perp2 = cross * cross
-                t = along - math.sqrt(max(radius * radius - perp2, 0.0))
-                if along > 0 and perp2 <= radius * radius:
-                    best = min(best, max(t, 0.0))
-            out[b, i, s] = min(out[b, i, s], best)
+            dx = poses[b, j, 0] - (x + ring * trig[s, 0])
+            dy = poses[b, j, 1] - (y + ring * trig[s, 1])
+            out[b, i, s] = min(out[b, i, s], _disc_in_cone(dx, dy, radius, trig, s,
+                                                           cos_half))
     noisy = prm.noisy
     for s in range(sensors):
         dist = out[b, i, s]

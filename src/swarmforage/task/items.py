@@ -22,7 +22,7 @@ import numpy as np
 
 from ..accel import jit
 from ..controllers.compiled import uniform
-from ..geometry import is_free, static_fields, static_of, static_scene
+from ..geometry import is_free, static_fields, static_of, static_scene, with_static_scene
 from ..neighbours import maybe_grid, near
 from ..rng import RESPAWN_STREAM
 
@@ -42,10 +42,11 @@ RESPAWN_TRIES = 64
 MAX_EVENTS = 1 << 20
 
 
-class ItemParams(NamedTuple):
+class _ItemFields(NamedTuple):
     """The items' static data for the act stage (:func:`item_params`): per item ``(D,)``
     its group, mode (:data:`TOUCH`/:data:`CARRY`), respawn delay in steps (-1 never),
-    palette rows of its colour and collected colour (``appearance.item_palette``)."""
+    palette rows of its colour and collected colour (``appearance.item_palette``); then the
+    free floor respawns draw on as ``static_*`` fields (``geometry.with_static_scene``)."""
 
     group: np.ndarray
     mode: np.ndarray
@@ -57,25 +58,6 @@ class ItemParams(NamedTuple):
     #: ``(R, 5)`` nest regions: shape code, centre x, y [m], half width / radius, half
     #: depth [m] (``RegionSpec`` with ``nest = true``).
     nests: np.ndarray
-    #: The free floor respawns draw on: ``geometry.static_scene``'s fields, flat
-    #: (``geometry.static_fields``: a parallel loop takes no NamedTuple inside another).
-    static_shape: int
-    static_half_x: float
-    static_half_y: float
-    static_radius: float
-    static_segments: np.ndarray
-    static_circles: np.ndarray
-    static_walls: int
-    static_boxes: np.ndarray
-    static_x0: float
-    static_y0: float
-    static_cell: float
-    static_nx: int
-    static_ny: int
-    static_start: np.ndarray
-    static_items: np.ndarray
-    static_margin: float
-    static_solid: bool
     #: Sampling box of respawns [m]: ``arena.bounds``.
     xmin: float
     xmax: float
@@ -87,6 +69,9 @@ class ItemParams(NamedTuple):
     #: Whether any group carries, whether any respawns (the paper's scenes do neither).
     carries: bool
     respawns: bool
+
+
+ItemParams = with_static_scene(_ItemFields, "ItemParams")
 
 
 def item_params(scenario) -> ItemParams:
