@@ -144,12 +144,14 @@ class ItemFrames(NamedTuple):
     """A recorded trial's items per frame: ``xy`` ``(T, D, 2)`` [m], ``colour`` ``(T, D)``
     rows of the palette (``meta["palette"]``; 0: not drawn), ``carried`` ``(T, N)`` the
     palette row of what each robot carries (0: nothing), ``counts`` ``(T,)`` items
-    collected or delivered so far."""
+    collected or delivered so far, ``collected`` ``(T, D)`` touch items lying collected
+    (red)."""
 
     xy: np.ndarray
     colour: np.ndarray
     carried: np.ndarray
     counts: np.ndarray
+    collected: np.ndarray
 
 
 @dataclass
@@ -190,19 +192,19 @@ class Recording:
         step = round(self.times[k] / self.meta["dt"])
         return (self.collected_step >= 0) & (self.collected_step < step)
 
-    def item_frames(self, trial: int, counts: np.ndarray | None = None) -> "ItemFrames":
-        """Where recorded trial ``trial``'s items are and how they look at every frame;
-        ``counts``: what the curve counts per frame (default: disks shown collected)."""
+    def item_frames(self, trial: int) -> "ItemFrames":
+        """Where recorded trial ``trial``'s items are and how they look at every frame."""
         t = self.times.size
         collected = np.stack([self.collected_at(k)[trial] for k in range(t)]).reshape(t, -1)
-        if counts is None:
-            counts = self.score[trial] if self.score is not None else collected.sum(axis=1)
+        counts = self.score[trial] if self.score is not None else collected.sum(axis=1)
         if self.item_colour is not None:
             return ItemFrames(xy=self.item_xy[trial], colour=self.item_colour[trial],
-                              carried=self.carried[trial], counts=counts)
+                              carried=self.carried[trial], counts=counts,
+                              collected=collected)
         xy = np.broadcast_to(self.disks_xy[trial], (t, *self.disks_xy.shape[1:]))
         return ItemFrames(xy=xy, colour=np.where(collected, 2, 1).astype(np.int8),
-                          carried=np.zeros(self.poses.shape[1:3], np.int8), counts=counts)
+                          carried=np.zeros(self.poses.shape[1:3], np.int8), counts=counts,
+                          collected=collected)
 
     def save(self, path: str | Path) -> Path:
         """Write a compressed ``.npz`` atomically (a temporary file renamed into place)."""

@@ -174,13 +174,11 @@ class TrialFrames:
         trial_ids = meta.get("trials", list(range(recording.poses.shape[0])))
         title = (f"{meta['scenario']}, round {meta['round']}, trial {trial_ids[trial]} "
                  f"(seed {int(recording.seeds[trial])})")
-        collected = np.stack([recording.collected_at(k)[trial]
-                              for k in range(recording.times.size)])
         items = recording.item_frames(trial)
         return cls(scene=Scene.from_meta(meta, recording.disks_xy[trial], title),
                    times=np.asarray(recording.times, float), poses=recording.poses[trial],
                    state=recording.state[trial], proximity=recording.proximity[trial],
-                   collected=collected,
+                   collected=items.collected,
                    blobs={k: v[trial] for k, v in recording.blobs.items()},
                    items_xy=items.xy, item_colour=items.colour, carried=items.carried,
                    counts=items.counts)

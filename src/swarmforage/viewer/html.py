@@ -77,7 +77,7 @@ def payload(frames: TrialFrames) -> dict:
             "count": t, "robots": n, "sensors": frames.proximity.shape[-1],
             "times": _b64(frames.times, "<f8"), "poses": _b64(frames.poses, "<f4"),
             "state": _b64(frames.state, "u1"), "proximity": _b64(frames.proximity, "<f4"),
-            "collected": _b64(frames.collected, "u1"), "counts": _b64(frames.counts, "<u2"),
+            "counts": _b64(frames.counts, "<u2"),
             "blobs": _packed_blobs(frames.blobs),
             "itemColour": _b64(frames.item_colour, "u1"),
             "carried": _b64(frames.carried, "u1"),

@@ -74,11 +74,12 @@ class LiveSession:
         time_, poses, collected = sim.time, state.poses[0].copy(), state.collected[0].copy()
         items = (state.disks_xy[0].copy(), state.item_colour[0].copy(),
                  state.carried[0].copy())
+        score = int(state.tally[0].sum())  # collected plus delivered, before this step
         obs = sim.observation  # what the step decides on
         sim.step()
         self._trail.append(poses[:, :2])
         self._curve_times.append(time_)
-        self._curve_counts.append(int(sim.counts.array()[0, -2]))  # before this step
+        self._curve_counts.append(score)
         return Frame(time=time_, poses=poses, state=state.controller_state[0].copy(),
                      proximity=obs.proximity[0], collected=collected,
                      blobs={name: getattr(obs.blobs, name)[0] for name in BLOB_FIELDS},
