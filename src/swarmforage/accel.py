@@ -19,7 +19,8 @@ _parallel = True
 #: The files whose functions the kernels compile (their cache depends on all of them).
 KERNEL_SOURCES = ("accel.py", "step.py", "world.py", "recording.py", "neighbours.py",
                   "portable_math.py", "geometry.py",
-                  "sense/**/*.py", "act/*.py", "task/*.py", "controllers/*.py")
+                  "sense/**/*.py", "act/*.py", "task/*.py", "controllers/*.py",
+                  "learn/features.py")
 
 
 def parallel_enabled() -> bool:

@@ -113,7 +113,8 @@ class Simulation:
         context = ControllerContext(batch=batch, robots=n, dt=self.dt,
                                     rng=TrialRandom(self.seeds.astype(np.uint64)
                                                     ^ np.uint64(_CONTROLLER_STREAMS)),
-                                    no_detection=sc.proximity.no_detection, camera=sc.camera)
+                                    no_detection=sc.proximity.no_detection, camera=sc.camera,
+                                    rab_range=sc.robots.range_and_bearing.range)
         self.controller = (self._controller_factory(context) if self._controller_factory
                            else build_swarm_controller(sc, context))
         # a respawned item counts again: no bound but int32's

@@ -74,7 +74,7 @@ def build_swarm_controller(scenario, context: ControllerContext) -> Controller:
     return mixed.build_mix(groups, context)
 
 
-from . import (braitenberg, led_aggregation, marconi, nest_forager,  # noqa: E402,F401
+from . import (braitenberg, led_aggregation, marconi, mlp, nest_forager,  # noqa: E402,F401
                rab_dispersion, random_walk)  # (registers the built-in controllers)
 from . import mixed  # noqa: E402  (mixed swarms)
 from ..lua.controller import VrepLua  # noqa: E402  (imports lupa lazily)

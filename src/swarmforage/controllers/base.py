@@ -142,6 +142,8 @@ class ControllerContext:
     #: The proximity sensors' reading when they detect nothing [m] (``proximity.no_detection``).
     no_detection: float
     camera: CameraSpec = CameraSpec()
+    #: The range-and-bearing board's range [m] (``robots.range_and_bearing.range``).
+    rab_range: float = 0.8
 
 
 class Controller(ABC):

@@ -28,6 +28,7 @@ digest of that name), so one mix's index never touches another's or the paper's.
 from __future__ import annotations
 
 import collections
+import dataclasses
 import hashlib
 import importlib
 from typing import Any
@@ -182,9 +183,7 @@ def build_mix(groups, context: ControllerContext) -> Controller:
     members: list[Controller] = []
     for k, (g, cls, whole) in enumerate(zip(groups, classes, compiled)):
         options = controller_options(g.controller, f"robots.groups[{k}].options")
-        own = context if whole else ControllerContext(
-            batch=context.batch, robots=g.stop - g.start, dt=context.dt, rng=context.rng,
-            no_detection=context.no_detection, camera=context.camera)
+        own = context if whole else dataclasses.replace(context, robots=g.stop - g.start)
         members.append(cls(options, own))
     if not all(compiled):
         return VectorisedMix(groups, members, context)
