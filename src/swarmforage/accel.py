@@ -20,7 +20,7 @@ _parallel = True
 KERNEL_SOURCES = ("accel.py", "step.py", "world.py", "recording.py", "neighbours.py",
                   "portable_math.py", "geometry.py",
                   "sense/**/*.py", "act/*.py", "task/*.py", "controllers/*.py",
-                  "learn/features.py")
+                  "learn/features.py", "learn/actions.py")
 
 
 def parallel_enabled() -> bool:

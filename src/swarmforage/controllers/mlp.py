@@ -17,19 +17,17 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .. import epuck
 from ..accel import jit
 from ..errors import ConfigError
+from ..learn.actions import ACTIONS, to_wheels
 from ..learn.features import check_spec, write_features
-from ..learn.genome import ACTIONS, Genome, load_genome
+from ..learn.genome import Genome, load_genome
 from ..schema import option
 from . import register
 from .base import ControllerContext
 from .compiled import CompiledController
 
 FORWARD, TURN, REVERSE = 0, 1, 2
-#: Top turn rate on the spot [rad/s]: both wheels at top speed, opposite ways.
-MAX_TURN_RATE = 2.0 * epuck.MAX_LINEAR_SPEED / epuck.WHEEL_DISTANCE
 
 
 @dataclass(frozen=True)
@@ -72,14 +70,7 @@ def decide(p, obs, b, i, step, time, memory, key, command):
             y[o] = math.tanh(s)
         at += n_out * (n_in + 1)
         x, y = y, x
-    limit = epuck.MAX_WHEEL_SPEED
-    if p.vw:
-        v, w = x[0] * epuck.MAX_LINEAR_SPEED, x[1] * MAX_TURN_RATE
-        left = (v - 0.5 * w * epuck.WHEEL_DISTANCE) / epuck.WHEEL_RADIUS
-        right = (v + 0.5 * w * epuck.WHEEL_DISTANCE) / epuck.WHEEL_RADIUS
-    else:
-        left, right = x[0] * limit, x[1] * limit
-    left, right = min(max(left, -limit), limit), min(max(right, -limit), limit)
+    left, right = to_wheels(x[0], x[1], p.vw)
     command[b, i, 0] = left
     command[b, i, 1] = right
     if left >= 0.0 and right >= 0.0:

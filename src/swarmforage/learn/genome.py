@@ -2,11 +2,8 @@
 perceptron on the feature vector (:mod:`.features`), and the ``.npz`` file it is saved in.
 
 The network maps the ``F`` features through hidden layers of ``tanh`` units to two
-``tanh`` outputs in [-1, 1], read by ``action`` as:
-
-- ``"wheels"``: left and right wheel speeds, times the motors' limit (6.24 rad/s);
-- ``"vw"``: forward speed times the e-puck's top speed (0.127 m/s) and turn rate times
-  its top turn rate on the spot (``2 * 0.127 / 0.051`` rad/s), then as wheel speeds.
+``tanh`` outputs in [-1, 1], read as wheel speeds or (v, w) by ``action``
+(:mod:`.actions`).
 
 The weights are one flat vector, layer after layer: each layer's ``(out, in)`` matrix row
 by row, then its ``out`` biases (:func:`weight_count`). The file holds ``weights``,
@@ -24,9 +21,9 @@ import numpy as np
 
 from ..atomic import write_atomic
 from ..errors import ConfigError
+from .actions import ACTIONS
 from .features import FeatureSpec
 
-ACTIONS = ("wheels", "vw")
 #: The file format's version, saved with every genome.
 FORMAT = 1
 
