@@ -28,6 +28,7 @@ from .step import Stepper, compiled_controller, runs_compiled
 from .timing import StageTimer
 from .world import World, WorldState, initial_state
 
+_NO_EVENTS = np.zeros((0, 5), np.int64)
 #: Tag that separates the controller's random streams from the world's.
 _CONTROLLER_STREAMS = 0xC0_17_00
 
@@ -127,6 +128,9 @@ class Simulation:
         self.recorder = (Recorder(self.record_spec, batch) if self.record_spec is not None
                          else None)
         self._stepper = Stepper(self)
+        #: ``(E, 5)`` the item events of the last :meth:`step`: trial (batch index), item,
+        #: robot, step, kind (``results.EVENT_KINDS``); what the learning rewards read.
+        self.step_events = _NO_EVENTS
         world = self.world
         self._readings = sense.allocate(
             batch, n, sense.sizes(sc, self._stepper.proximity.angles.size), world)
@@ -194,8 +198,10 @@ class Simulation:
         timer = self.timer
         if timer is not None:
             timer.start()
+        drained = len(self._stepper.events)
         if action is None and self._compiled_run() and timer is None:
             self._stepper.advance(1)
+            self.step_events = self._events_since(drained)
             return self.observation
         if action is None:
             action = self.controller.act(self.observation)
@@ -208,7 +214,13 @@ class Simulation:
             timer.lap("decide")
         self._stepper.step(self._stepper.commands(action.wheels, action.leds, action.payload),
                            np.ascontiguousarray(action.state, np.int8), timer)
+        self.step_events = self._events_since(drained)
         return self.observation
+
+    def _events_since(self, drained: int) -> np.ndarray:
+        """The events drained after the first ``drained`` blocks of the stepper's."""
+        blocks = self._stepper.events[drained:]
+        return np.concatenate(blocks) if blocks else _NO_EVENTS
 
     def _check(self, action: Action, who: str, error: type) -> None:
         """Wheel speeds of the batch's shape, all finite (NaN poses would corrupt the cell
