@@ -64,7 +64,7 @@ class EnvCore:
         self.spec = scenario_spec(sc, blobs)
         check_spec(self.spec, sc.camera.max_blobs, "blobs")
         #: Steps of an episode.
-        self.steps = int(round(duration / sc.physics.dt))
+        self.steps = round(duration / sc.physics.dt)
         items = item_params(sc)
         #: The item state each item ends in, and whether trials can terminate.
         self._done_state = np.where(items.mode == CARRY, GONE, COLLECTED).astype(np.int8)

@@ -4,6 +4,8 @@ action (two numbers in [-1, 1]); :mod:`.core` says how seeds, rewards and the en
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 
 from . import require, spaces
@@ -18,7 +20,7 @@ class SwarmParallelEnv(_pz.ParallelEnv):
     reward, reward_options, duration, terminate). Every agent ends at the same step (the
     trial's end), after which ``agents`` is empty until ``reset``."""
 
-    metadata = {"name": "swarmforage_parallel_v0", "render_modes": []}
+    metadata: ClassVar[dict] = {"name": "swarmforage_parallel_v0", "render_modes": []}
 
     def __init__(self, scenario, *, render_mode: None = None, **options) -> None:
         if render_mode is not None:

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import dataclasses
 from abc import ABC, abstractmethod
-from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
@@ -136,7 +135,7 @@ class MetricReward(Reward):
     def __init__(self, options: MetricOptions, scenario: Scenario) -> None:
         super().__init__(options, scenario)
         key = "reward.options.name"
-        cls = metrics.get_metric(plugins.absolute_name(options.name, Path.cwd()), key)
+        cls = metrics.get_metric(options.name, key)
         if options.values == "robots" and not metrics.has_robots(cls):
             raise ConfigError("reward.options.values", f"metric {options.name!r} has no "
                               "per-robot values", allowed='"trial"')
@@ -173,13 +172,14 @@ def reward_names() -> list[str]:
 
 
 def get_reward(name: str, key: str = KIND.key) -> type[Reward]:
-    """The reward class ``name`` names (a relative file route: from the working folder)."""
+    """The reward class ``name`` names (a relative file route: from the working folder;
+    ``key``: the argument naming it, for errors)."""
     kind = KIND.at(key)
     allowed = ", ".join(reward_names()) + ", FILE.py:Class or package.module:Class"
     if not isinstance(name, str):
         raise ConfigError(key, f"{name!r} is not a reward name", allowed=allowed)
     if plugins.route_of(name) != "registry":
-        return plugins.load(plugins.absolute_name(name, Path.cwd()), kind)
+        return plugins.load(name, kind)
     if name in _REGISTRY:
         return _REGISTRY[name]
     found = plugins.entry_points(KIND).get(name)

@@ -5,6 +5,8 @@ seeds, rewards and the end work."""
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 
 from . import require, spaces
@@ -17,7 +19,7 @@ class SwarmEnv(_gym.Env):
     """One trial of ``scenario`` as a Gymnasium ``Env`` (module docstring); ``options``
     are :class:`~swarmforage.envs.core.EnvCore`'s keywords."""
 
-    metadata = {"render_modes": []}
+    metadata: ClassVar[dict] = {"render_modes": []}
 
     def __init__(self, scenario, *, render_mode: None = None, **options) -> None:
         if render_mode is not None:
