@@ -3,8 +3,9 @@
 One :class:`Simulation` runs ``B`` trials of one scenario round. ``reset(seed=...)``
 returns to t = 0 and gives the first observation; ``step()`` advances one step with the
 scenario's own controller and ``step(action)`` with the wheel speeds given, each returning
-the next observation (no reward: the learning interfaces add those); ``truncated`` says
-when the trial's duration is reached. :meth:`Simulation.run` plays a whole trial duration
+the next observation (no reward: the learning interfaces of :mod:`swarmforage.envs` add
+those, from ``step_events``, the step's item events); ``truncated`` says when the trial's
+duration is reached. :meth:`Simulation.run` plays a whole trial duration
 and returns a :class:`~swarmforage.results.BatchResult`. The stages and their order are
 ``step.py``'s.
 """
