@@ -324,6 +324,60 @@ def sweep_command(sweep_file: str, out: Path | None, scheduler: str | None, work
     _show(load_sweep_results(done.path), as_json)
 
 
+@main.command("evolve", short_help="Evolve a controller with CMA-ES on a Dask cluster.")
+@click.argument("evolve_file", metavar="EVOLVE", type=click.Path(path_type=Path))
+@click.option("--out", type=click.Path(path_type=Path), help="Output folder (default: "
+              "results/evolve/<name>). Running again into it resumes from its checkpoint.")
+@click.option("--scheduler", metavar="ADDRESS", help="A running Dask scheduler, which must "
+              "be trusted (results come back pickled), e.g. tcp://10.0.0.5:8786 or tls://... "
+              "(default: a private local cluster: loopback, TLS).")
+@click.option("--workers", type=int, default=2, show_default=True, help="Worker processes "
+              "of the local cluster (not used with --scheduler); 0: run every trial in this "
+              "process. The results are the same bit for bit.")
+@click.option("--tls-ca-file", type=click.Path(exists=True, dir_okay=False), help="With a "
+              "tls:// --scheduler: the CA certificate the cluster's certificates are signed by.")
+@click.option("--tls-cert", type=click.Path(exists=True, dir_okay=False), help="With a "
+              "tls:// --scheduler: this client's certificate (signed by that CA).")
+@click.option("--tls-key", type=click.Path(exists=True, dir_okay=False), help="With a "
+              "tls:// --scheduler: the certificate's private key (if not in --tls-cert).")
+@click.option("--evaluate-only", is_flag=True, help="Only the held-out evaluation of the "
+              "best genome already in --out.")
+@click.option("--quiet", is_flag=True, help="No progress bar or per-generation lines.")
+@_user_errors
+def evolve_command(evolve_file: Path, out: Path | None, scheduler: str | None, workers: int,
+                   tls_ca_file: str | None, tls_cert: str | None, tls_key: str | None,
+                   evaluate_only: bool, quiet: bool) -> None:
+    """Evolve the controller EVOLVE (an evolution TOML file) describes: CMA-ES over an mlp
+    network's weights or the scenario controller's numeric options, every generation's
+    genomes judged on the same new trials, on a Dask cluster.
+
+    Every generation is checkpointed into --out: killed, the same command resumes it and
+    gives the same result. At the end the best genome and the scenario's own controller
+    run on held-out trials (new seeds, new layouts) and the paired comparison is printed.
+    `swarmforage run OUT/best.toml` runs the best (docs/learning.md).
+    """
+    from .evolve import evaluate, evolve, load_evolution
+    from .evolve.report import print_evaluation
+    from .sweep.cluster import tls_security
+    evolution = load_evolution(evolve_file)
+    security = tls_security(tls_ca_file, tls_cert, tls_key)
+    try:
+        if evaluate_only:
+            result = evaluate(evolution, out, workers=workers, scheduler=scheduler,
+                              security=security)
+            where = out
+        else:
+            done = evolve(evolution, out, workers=workers, scheduler=scheduler,
+                          security=security, progress=not quiet)
+            result, where = done.evaluation, done.path
+    except KeyboardInterrupt:
+        _fail("interrupted; every finished generation is checkpointed: run the same "
+              "command again to go on", 130)
+    print_evaluation(result, evolution, Console())
+    if where is not None:
+        Console().print(f"Checkpoint, history, best genome and evaluation in [bold]{where}[/]")
+
+
 # -- scenarios ---------------------------------------------------------------------------
 @main.group(context_settings=_CONTEXT, short_help="Built-in scenarios and the file format.")
 def scenarios() -> None:
