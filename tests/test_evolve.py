@@ -211,3 +211,12 @@ def test_more_generations_continue_a_finished_evolution(done, tmp_path):
                      evaluate=False)
     assert without_time(went_on.history) == without_time(longer.history)
     assert load_evolution(path).digest() == went_on.evolution.digest()
+
+
+def test_evaluate_only_prints_the_saved_evaluation_again(done):
+    path, first = done
+    before = (first.path / "evaluation.csv").read_bytes()
+    result = invoke("evolve", path, "--out", first.path, "--workers", "0", "--evaluate-only")
+    assert result.exit_code == 0, result.output
+    assert "best - baseline" in result.output and "95% interval" in result.output
+    assert (first.path / "evaluation.csv").read_bytes() == before

@@ -357,6 +357,7 @@ def evolve_command(evolve_file: Path, out: Path | None, scheduler: str | None, w
     `swarmforage run OUT/best.toml` runs the best (docs/learning.md).
     """
     from .evolve import evaluate, evolve, load_evolution
+    from .evolve.run import default_out
     from .evolve.report import print_evaluation
     from .sweep.cluster import tls_security
     evolution = load_evolution(evolve_file)
@@ -365,7 +366,7 @@ def evolve_command(evolve_file: Path, out: Path | None, scheduler: str | None, w
         if evaluate_only:
             result = evaluate(evolution, out, workers=workers, scheduler=scheduler,
                               security=security)
-            where = out
+            where = out or default_out(evolution)
         else:
             done = evolve(evolution, out, workers=workers, scheduler=scheduler,
                           security=security, progress=not quiet)
@@ -374,8 +375,7 @@ def evolve_command(evolve_file: Path, out: Path | None, scheduler: str | None, w
         _fail("interrupted; every finished generation is checkpointed: run the same "
               "command again to go on", 130)
     print_evaluation(result, evolution, Console())
-    if where is not None:
-        Console().print(f"Checkpoint, history, best genome and evaluation in [bold]{where}[/]")
+    Console().print(f"Checkpoint, history, best genome and evaluation in [bold]{where}[/]")
 
 
 # -- scenarios ---------------------------------------------------------------------------

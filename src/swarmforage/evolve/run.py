@@ -281,13 +281,14 @@ def evolve(spec: str | Path | EvolveSpec | Evolution, out: str | Path | None = N
         with ProgressBar("evolve", total, completed=min(state.generation, total),
                          status=_status(state, total), rate="generations",
                          console=console, enabled=progress) as bar:
+            ran = state.generation < total
             while state.generation < total:
                 row = _generation(evolution, state, runner)
                 _save(out, state)
                 write_outputs(out, evolution, state)
                 bar.advance(1, _status(state, total))
                 console.print(_line(row))
-        if not (out / "history.csv").exists():
+        if not ran:  # a kill between the checkpoint and its files leaves them behind it
             write_outputs(out, evolution, state)
         result = None
         if evaluate:
