@@ -181,6 +181,27 @@ def test_a_bad_evolution_file_names_the_file_and_key_and_writes_nothing(tmp_path
     assert not out.exists()
 
 
+@pytest.mark.parametrize("edit, key", [
+    (("stop_threshold = true", "no_such = true"), "genome.options.no_such"),
+    (("stop_threshold = true", "switch_time = true"), "genome.options.switch_time"),
+    (("max_speed = [0.05, 0.12]", "max_speed = [0.05, 7.0]"), "genome.options.max_speed"),
+])
+def test_bad_evolved_options_are_refused(tmp_path, edit, key):
+    path = write(tmp_path, OPTIONS.replace(*edit))
+    result = CliRunner().invoke(main, ["evolve", str(path), "--out", str(tmp_path / "o")])
+    assert result.exit_code == 2 and key in result.output and str(path) in result.output
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_scenario_without_per_trial_layouts_is_warned_about(tmp_path):
+    path = write(tmp_path, TINY.replace("open-foraging", "paper-1robot")
+                 .replace("generations = {generations}", "generations = 1"))
+    result = CliRunner().invoke(main, ["evolve", str(path), "--out", str(tmp_path / "o"),
+                                       "--workers", "0"])
+    assert result.exit_code == 0, result.output
+    assert "draws no layout per trial" in result.output
+
+
 def test_a_folder_of_another_evolution_is_refused(done, tmp_path):
     _, first = done
     other = write(tmp_path, TINY.replace("seed = 3", "seed = 4"))
@@ -220,3 +241,28 @@ def test_evaluate_only_prints_the_saved_evaluation_again(done):
     assert result.exit_code == 0, result.output
     assert "best - baseline" in result.output and "95% interval" in result.output
     assert (first.path / "evaluation.csv").read_bytes() == before
+
+
+DISTANCE = '''
+import numpy as np
+from swarmforage.metrics.base import Metric
+
+
+class Spread(Metric):
+    """How far the robots end from the arena's centre, summed."""
+
+    name = "spread"
+
+    def trial(self, result):
+        return np.hypot(result.final_poses[..., 0], result.final_poses[..., 1]).sum(axis=1)
+'''
+
+
+def test_a_metric_file_is_relative_to_the_evolution_file(tmp_path, monkeypatch):
+    (tmp_path / "spread.py").write_text(DISTANCE)
+    path = write(tmp_path, TINY.replace("[fitness]", '[fitness]\nmetric = "spread.py:Spread"')
+                 .replace("generations = {generations}", "generations = 1"))
+    (tmp_path / "elsewhere").mkdir()
+    monkeypatch.chdir(tmp_path / "elsewhere")
+    done = evolve(path, tmp_path / "out", evaluate=False)
+    assert done.best_fitness > 0.0  # the robots start spread over the arena

@@ -232,6 +232,10 @@ def load_evolution(spec: str | Path | EvolveSpec, folder: Path | None = None) ->
 
 
 def _build(spec: EvolveSpec, source: str, folder: Path) -> Evolution:
+    from ..controllers import plugins
+    # a FILE.py:Class metric is relative to the evolution file, as a scenario's are to it
+    spec = dataclasses.replace(spec, fitness=dataclasses.replace(
+        spec.fitness, metric=plugins.absolute_name(spec.fitness.metric, folder)))
     target = folder / spec.scenario
     try:
         scenario = load_scenario(target if target.exists() else spec.scenario)
