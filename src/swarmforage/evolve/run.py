@@ -240,12 +240,22 @@ def _runner(evolution: Evolution, client) -> Runner:
                   job_sources(evolution.scenario, evolution.spec.fitness.metric), client)
 
 
-def _client(workers: int, scheduler: str | None, security: "Security | None"):
-    if scheduler is None and workers == 0:
-        return nullcontext(None)
+def _check_workers(workers: int, scheduler: str | None) -> None:
+    """Refuse a ``workers`` no local cluster can have (before anything is written)."""
+    if scheduler is not None:
+        return
     if workers < 0:
         raise ConfigError("workers", f"{workers} is out of range",
                           allowed="0 (this process) or more", source="--workers")
+    if workers:
+        from ..sweep.cluster import check_workers
+        check_workers(workers)
+
+
+def _client(workers: int, scheduler: str | None, security: "Security | None"):
+    _check_workers(workers, scheduler)
+    if scheduler is None and workers == 0:
+        return nullcontext(None)
     from ..sweep.cluster import dask_client
     return dask_client(scheduler, workers, security=security)
 
@@ -270,12 +280,13 @@ def evolve(spec: str | Path | EvolveSpec | Evolution, out: str | Path | None = N
     evolution = spec if isinstance(spec, Evolution) else load_evolution(spec)
     out = Path(out) if out is not None else default_out(evolution)
     console = console or Console(stderr=True, quiet=not progress, soft_wrap=True)
-    _warn_layouts(evolution, console)
+    _warn_layouts(evolution)
     state = open_folder(out, evolution) or _new_state(evolution)
     total = evolution.spec.cma.generations
+    _check_workers(workers, scheduler)
+    out.mkdir(parents=True, exist_ok=True)  # before a cluster starts: a bad --out is quick
     with _client(workers, scheduler, security) as client:
         runner = _runner(evolution, client)
-        out.mkdir(parents=True, exist_ok=True)
         if state.generation:
             console.print(f"Resuming {out} after generation {state.generation - 1}")
         with ProgressBar("evolve", total, completed=min(state.generation, total),
@@ -318,9 +329,10 @@ def evaluate(spec: str | Path | EvolveSpec | Evolution, out: str | Path | None =
     return result
 
 
-def _warn_layouts(evolution: Evolution, console: Console) -> None:
+def _warn_layouts(evolution: Evolution) -> None:
+    """On stderr even with ``--quiet``: the held-out claim depends on it."""
     if not evolution.scenario.layouts_per_trial:
-        console.print(f"[yellow]warning:[/] scenario {evolution.scenario.name!r} draws no "
+        Console(stderr=True, soft_wrap=True).print(f"[yellow]warning:[/] scenario {evolution.scenario.name!r} draws no "
                       "layout per trial (layout = \"trial\" in [disks] or [robots]): every "
                       "trial starts from the same layout, so the held-out evaluation tests "
                       "new noise only, not new layouts", markup=True, highlight=False)
