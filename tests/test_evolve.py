@@ -86,7 +86,10 @@ def done(tmp_path_factory):
 
 def test_the_same_seed_gives_the_same_history_and_best(done, tmp_path):
     path, first = done
+    np.random.seed(99)  # the caller's global state: neither used nor changed
+    theirs = np.random.get_state()[1].copy()
     again = evolve(path, tmp_path / "again", evaluate=False)
+    assert np.array_equal(np.random.get_state()[1], theirs)
     assert without_time(again.history) == without_time(first.history)
     assert np.array_equal(again.best_x, first.best_x)
     assert len(first.history) == 3 and first.best_x.shape == (first.evolution.dimension,)

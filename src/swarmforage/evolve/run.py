@@ -191,6 +191,9 @@ def write_outputs(out: Path, evolution: Evolution, state: State) -> None:
     if evolution.genome is not None:
         evolution.genome.with_weights(state.best_x, **meta).save(out / "best.npz")
         scenario["controller"] = {"name": "mlp", "options": {"genome": "best.npz"}}
+        for group in scenario["robots"].get("groups", []):  # trained: mlp drives every robot
+            group.pop("controller", None)
+            group["options"] = {}
     else:
         controller = evolution.controller_of(state.best_x)
         options = {k: controller.options[k] for k in (b.name for b in evolution.bounds)}
