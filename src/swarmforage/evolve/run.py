@@ -343,7 +343,7 @@ def _warn_layouts(evolution: Evolution) -> None:
 
 def _status(state: State, total: int) -> str:
     best = "-" if state.best_x is None else f"{state.best_fitness:.4g}"
-    return f"{state.generation}/{total} generations, best {best}"
+    return f"{state.generation}/{total} best {best}"
 
 
 def _line(row: dict) -> str:
