@@ -21,7 +21,8 @@ def fitness_figure(path: Path, evolution: Evolution, history: list[dict]) -> Pat
     fig = Figure(figsize=(6.0, 3.6), layout="constrained")
     ax = fig.add_subplot()
     g = [row["generation"] for row in history]
-    ax.plot(g, [row["best"] for row in history], marker=".", label="the generation's best genome")
+    ax.plot(g, [row["best"] for row in history], marker=".",
+            label="the generation's best genome")
     ax.plot(g, [row["mean"] for row in history], marker=".", label="population mean")
     f = evolution.spec.fitness
     ax.set_xlabel("generation")

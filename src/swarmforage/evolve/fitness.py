@@ -87,12 +87,12 @@ def split(job: Job, parts: int) -> list[Job]:
     """``job`` cut into at most ``parts`` jobs of consecutive genome rows (or, with one
     row, of consecutive seeds), their values concatenated by :func:`join`."""
     if job.rows > 1:
-        cuts = [c for c in np.array_split(np.arange(job.rows), min(parts, job.rows)) if c.size]
+        cuts = np.array_split(np.arange(job.rows), min(parts, job.rows))  # none empty
         if job.genome is not None:
             return [dataclasses.replace(job, weights=job.weights[c]) for c in cuts]
         return [dataclasses.replace(job, scenarios=tuple(job.scenarios[i] for i in c))
                 for c in cuts]
-    cuts = [c for c in np.array_split(np.arange(job.seeds.size), min(parts, job.seeds.size))]
+    cuts = np.array_split(np.arange(job.seeds.size), min(parts, job.seeds.size))
     return [dataclasses.replace(job, seeds=job.seeds[c]) for c in cuts]
 
 

@@ -65,8 +65,8 @@ class Evaluation:
         for i, row in enumerate(zip(self.seeds, self.best, self.baseline, self.difference)):
             w.writerow([i, int(row[0]), *map(repr, map(float, row[1:]))])
         write_atomic(folder / "evaluation.csv", lambda p: p.write_text(text.getvalue()))
-        summary = json.dumps(self.summary(), indent=2, allow_nan=False
-                             if self.seeds.size > 1 else True)
+        # one trial has no sd (NaN); otherwise every number is finite
+        summary = json.dumps(self.summary(), indent=2, allow_nan=self.seeds.size == 1)
         write_atomic(folder / "evaluation.json", lambda p: p.write_text(summary + "\n"))
 
 

@@ -335,10 +335,11 @@ def evaluate(spec: str | Path | EvolveSpec | Evolution, out: str | Path | None =
 def _warn_layouts(evolution: Evolution) -> None:
     """On stderr even with ``--quiet``: the held-out claim depends on it."""
     if not evolution.scenario.layouts_per_trial:
-        Console(stderr=True, soft_wrap=True).print(f"[yellow]warning:[/] scenario {evolution.scenario.name!r} draws no "
-                      "layout per trial (layout = \"trial\" in [disks] or [robots]): every "
-                      "trial starts from the same layout, so the held-out evaluation tests "
-                      "new noise only, not new layouts", markup=True, highlight=False)
+        Console(stderr=True, soft_wrap=True).print(
+            f"[yellow]warning:[/] scenario {evolution.scenario.name!r} draws no layout per "
+            "trial (layout = \"trial\" in [disks] or [robots]): every trial starts from "
+            "the same layout, so the held-out evaluation tests new noise only, not new "
+            "layouts", markup=True, highlight=False)
 
 
 def _status(state: State, total: int) -> str:

@@ -142,7 +142,7 @@ class Bound:
     def value(self, u: float) -> float | int:
         """The option's value at ``u`` of the search's [0, 1] (clipped)."""
         v = self.low + min(max(u, 0.0), 1.0) * (self.high - self.low)
-        return int(round(v)) if self.integer else float(v)
+        return round(v) if self.integer else float(v)
 
     def unit(self, value: float) -> float:
         return (value - self.low) / (self.high - self.low)
