@@ -261,6 +261,17 @@ class Spread(Metric):
 '''
 
 
+def test_a_non_finite_fitness_stops_with_one_line_and_saves_no_generation(tmp_path):
+    (tmp_path / "spread.py").write_text(DISTANCE.replace("return np.hypot",
+                                                         "return np.nan * np.hypot"))
+    path = write(tmp_path, TINY.replace("[fitness]", '[fitness]\nmetric = "spread.py:Spread"'))
+    result = CliRunner().invoke(main, ["evolve", str(path), "--out", str(tmp_path / "o"),
+                                       "--workers", "0", "--quiet"])
+    assert result.exit_code == 1 and "non-finite" in result.output, result.output
+    assert "no generation is saved" in result.output
+    assert not (tmp_path / "o" / "checkpoint.pkl").exists()
+
+
 def test_a_metric_file_is_relative_to_the_evolution_file(tmp_path, monkeypatch):
     (tmp_path / "spread.py").write_text(DISTANCE)
     path = write(tmp_path, TINY.replace("[fitness]", '[fitness]\nmetric = "spread.py:Spread"')

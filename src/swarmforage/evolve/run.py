@@ -31,6 +31,7 @@ from rich.console import Console
 
 from ..atomic import write_atomic
 from ..errors import ConfigError
+from ..experiment import MetricFailed
 from ..progress import ProgressBar
 from ..schema import to_mapping
 from ..storage import ResultsDirError, slug
@@ -223,6 +224,13 @@ def _generation(evolution: Evolution, state: State, runner: Runner) -> dict:
         job = Job(tuple(evolution.train.replace(controller=evolution.controller_of(x))
                         for x in X), seeds)
     fitness = runner(job).mean(axis=1)
+    bad = np.flatnonzero(~np.isfinite(fitness))
+    if bad.size:  # CMA-ES cannot rank them; the checkpoint stays at the last generation
+        saved = (f"generations 0-{state.generation - 1} are saved" if state.generation
+                 else "no generation is saved")
+        raise MetricFailed(f"metric {evolution.spec.fitness.metric!r} gave non-finite values "
+                           f"for genomes {bad.tolist()} of generation {state.generation}; "
+                           f"{saved}")
     with _own_random(state):
         state.es.tell(xs, (-fitness).tolist())  # pycma minimises
     top = int(np.argmax(fitness))
