@@ -61,6 +61,20 @@ class FeatureSpec(NamedTuple):
     def of_array(cls, values) -> "FeatureSpec":
         return cls(*(int(v) for v in values))
 
+    def problem(self) -> str | None:
+        """What makes this spec unusable (None: nothing): a flag not 0/1, a negative blob
+        count, more ground sensors than the e-puck's module has. The compiled feature
+        writer trusts the spec (no bounds checks), so a file's spec is checked first."""
+        flags = [f for f in ("proximity", "wheels", "messages", "carrying", "leds")
+                 if getattr(self, f) not in (0, 1)]
+        if flags:
+            return f"{', '.join(flags)} must be 0 or 1"
+        if self.blobs < 0:
+            return f"blobs is {self.blobs}"
+        if not 0 <= self.ground <= len(ground.SENSOR_XY):
+            return f"ground is {self.ground}, the module has {len(ground.SENSOR_XY)} sensors"
+        return None
+
     @property
     def size(self) -> int:
         """Floats of the feature vector."""
@@ -120,8 +134,13 @@ def scenario_spec(scenario, blobs: int = 2) -> FeatureSpec:
 
 
 def check_spec(spec: FeatureSpec, max_blobs: int, where: str) -> None:
-    """Refuse a spec asking for more blob slots than the camera keeps."""
+    """Refuse an unusable spec (:meth:`FeatureSpec.problem`) or one asking for more blob
+    slots than the camera keeps."""
     from ..errors import ConfigError
+    problem = spec.problem()
+    if problem is not None:
+        raise ConfigError(where, f"features {tuple(spec)}: {problem}",
+                          allowed="a feature spec of learn.features.FeatureSpec")
     if spec.blobs > max_blobs:
         raise ConfigError(where, f"wants {spec.blobs} blobs but camera.max_blobs is "
                           f"{max_blobs}", allowed=f"at most {max_blobs} blobs, or raise "

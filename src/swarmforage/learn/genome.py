@@ -22,7 +22,7 @@ import numpy as np
 from ..atomic import write_atomic
 from ..errors import ConfigError
 from .actions import ACTIONS
-from .features import FeatureSpec
+from .features import SPEC_FIELDS, FeatureSpec
 
 #: The file format's version, saved with every genome.
 FORMAT = 1
@@ -70,8 +70,16 @@ class Genome:
             with open(tmp, "wb") as f:
                 np.savez(f, format=np.int64(FORMAT), weights=self.weights, layers=layers,
                          features=self.features.array(), action=np.str_(self.action),
-                         meta=np.str_(json.dumps(self.meta, sort_keys=True)))
+                         meta=np.str_(json.dumps(self.meta, sort_keys=True,
+                                                 default=_plain)))
         return write_atomic(Path(path), write)
+
+
+def _plain(value):
+    """A numpy number or array in ``meta`` (a generation counter, a fitness) as JSON."""
+    if isinstance(value, (np.generic, np.ndarray)):
+        return value.tolist()
+    raise TypeError(f"meta holds a {type(value).__name__}, which JSON cannot write")
 
 
 def load_genome(path: str | Path, key: str = "controller.options.genome") -> Genome:
@@ -82,7 +90,11 @@ def load_genome(path: str | Path, key: str = "controller.options.genome") -> Gen
             version = int(data["format"])
             weights = np.asarray(data["weights"], dtype=np.float64)
             layers = tuple(int(v) for v in data["layers"])
-            spec = FeatureSpec.of_array(data["features"])
+            values = np.asarray(data["features"])
+            if values.shape != (len(SPEC_FIELDS),) or values.dtype.kind not in "iu":
+                raise ValueError(f"features is {values.dtype} {values.shape}, not "
+                                 f"{len(SPEC_FIELDS)} integers")
+            spec = FeatureSpec.of_array(values)
             action = str(data["action"])
             meta = json.loads(str(data["meta"]))
     except FileNotFoundError:
@@ -94,8 +106,13 @@ def load_genome(path: str | Path, key: str = "controller.options.genome") -> Gen
     if version != FORMAT:
         raise ConfigError(key, f"{path} is genome format {version}",
                           allowed=f"format {FORMAT}: evolve it again with this version")
-    if action not in ACTIONS or len(layers) < 2 or layers[0] != spec.size \
-            or layers[-1] != 2 or weights.size != weight_count(layers):
+    problem = spec.problem()
+    if problem is not None:
+        raise ConfigError(key, f"{path} has features {tuple(spec)}: {problem}",
+                          allowed="a genome file saved by swarmforage evolve")
+    if action not in ACTIONS or len(layers) < 2 or min(layers) < 1 \
+            or layers[0] != spec.size or layers[-1] != 2 \
+            or weights.ndim != 1 or weights.size != weight_count(layers):
         raise ConfigError(key, f"{path} has inconsistent layers {layers}, features "
                           f"{tuple(spec)} or {weights.size} weights",
                           allowed="a genome file saved by swarmforage evolve")
