@@ -37,7 +37,7 @@ from .results import BatchResult
 from .rng import trial_seeds
 from .scenario import Scenario, load_scenario, scenario_from_dict
 from .storage import (BATCHES, MANIFEST, NOT_SAVED, Results, ResultsDir, ResultsDirError,
-                      slug)
+                      _sha256, slug)
 
 #: The paper's study, scenario 1 (one robot) and scenario 2 (five robots), per controller
 #: variant: ``code`` (the appendix listing, which produced the paper's numbers; the default)
@@ -229,10 +229,35 @@ def manifest(scenarios: Sequence[Scenario], batches: Sequence[Batch],
         "plan": {"seed": scenarios[0].run.seed, "scenarios": [s.to_dict() for s in scenarios],
                  "record": _record_to_plan(record)},
         "trial_seeds": _trial_seeds(batches),
-        "controllers": {name: controller_origin(spec.name).as_dict()
+        "controllers": {name: _controller_record(spec, controller_origin(spec.name))
                         for s in scenarios for name, spec in _controllers(s)},
         "metrics": {s.name: metric_origins(s) for s in scenarios},
     }
+
+
+def _controller_record(spec, origin) -> dict:
+    """A controller's origin, with the files its options name (``path_options``: an mlp
+    genome, a V-REP script) as ``files``: option -> path and SHA-256, so that a result
+    names the very file that produced it."""
+    from .controllers import get_controller
+    files = {}
+    for option in get_controller(spec.name).path_options:
+        path = spec.options.get(option)
+        if isinstance(path, str):
+            files[option] = {"path": path, "sha256": _sha256(Path(path))}
+    return {**origin.as_dict(), "files": files} if files else origin.as_dict()
+
+
+def _check_files_unchanged(record: dict, where: str) -> None:
+    """Refuse a controller's option file (``files`` of :func:`_controller_record`) that is
+    gone or differs from the one a saved run read (``where``: which run)."""
+    for option, file in (record.get("files") or {}).items():
+        now = _sha256(Path(file["path"]))
+        if now != file["sha256"]:
+            state = "is gone" if now is None else "changed since the run"
+            raise ConfigError(f"controller.options.{option}", f"{file['path']} of {where} "
+                              f"{state}", allowed="restore it, or run the scenario again "
+                              "with swarmforage run")
 
 
 def _controllers(scenario: Scenario) -> list[tuple[str, object]]:
@@ -389,6 +414,7 @@ def rerun(results_dir: str | Path, out: str | Path, **options) -> Results:
                               f"metrics is damaged ({type(err).__name__}: {err})") from None
     for origin in origins:
         plugins.check_unchanged(origin, f"the run in {folder.path}")
+        _check_files_unchanged(origin, f"the run in {folder.path}")
     for listed in metric_origins.values():
         for i, origin in enumerate(listed):
             plugins.check_unchanged(origin, f"the run in {folder.path}",

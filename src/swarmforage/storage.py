@@ -4,8 +4,9 @@ Layout::
 
     manifest.json          what was run: version, resolved scenarios, seeds, times, host,
                            where each scenario's controller and metrics came from
-                           ("controllers", "metrics": route, file, SHA-256); "status" is
-                           "running" until every trial is saved
+                           ("controllers", "metrics": route, file, SHA-256; a
+                           controller's option files, such as an mlp genome, under
+                           "files"); "status" is "running" until every trial is saved
     batches/*.parquet      one file per table and finished batch (the resume unit),
     batches/*.json         and its record (identity and checksums), written last
     recordings/*.npz       step-by-step recordings of the trials asked for (``--record``)
