@@ -211,6 +211,29 @@ def test_a_genome_wanting_more_blobs_than_the_camera_keeps_is_refused(tmp_path):
     assert err.value.key == "controller.options.genome"
 
 
+def test_a_scenario_whose_camera_keeps_fewer_blobs_is_refused_before_any_run(tmp_path):
+    genome = Genome(FeatureSpec(blobs=3), (3,))
+    genome.with_weights(np.zeros(genome.size)).save(tmp_path / "best.npz")
+    path = tmp_path / "few.toml"
+    path.write_text(SCENARIO.replace("[controller]", "[camera]\nmax_blobs = 2\n[controller]"))
+    with pytest.raises(ConfigError, match="camera.max_blobs is 2") as err:
+        load_scenario(path)
+    assert err.value.key == "controller.options.genome"
+    result = invoke("run", path, "--out", tmp_path / "out", "--no-figures")
+    assert result.exit_code == 2 and "max_blobs" in result.output
+    assert not (tmp_path / "out").exists()
+    grouped = tmp_path / "grouped.toml"
+    grouped.write_text(SCENARIO.replace("[controller]", "[camera]\nmax_blobs = 2\n"
+                                        '[[robots.groups]]\nname = "a"\ncount = 3\n'
+                                        'controller = "mlp"\n'
+                                        'options = { genome = "best.npz" }\n[controller]')
+                       .replace('name = "mlp"\noptions = { genome = "best.npz" }\n',
+                                'name = "marconi2019"\n'))
+    with pytest.raises(ConfigError) as err:
+        load_scenario(grouped)
+    assert err.value.key == "robots.groups[0].options.genome"
+
+
 # --- the routes that name it --------------------------------------------------------
 
 SCENARIO = """\

@@ -647,7 +647,8 @@ class Scenario:
         ``robots.groups[k].controller`` or ``.options.<x>``), are acceptable, and the
         swarm's states fit the record's int8 state (imports plug-in controllers)."""
         from .controllers import MAX_STATES, controller_options, get_controller
-        controller_options(self.controller)
+        get_controller(self.controller.name).check_scenario(
+            controller_options(self.controller), self, "controller.options")
         rb = self.robots
         states = 0
         for k, g in enumerate(rb.groups):
@@ -660,7 +661,8 @@ class Scenario:
                 except ConfigError as err:
                     raise ConfigError(f"{key}.controller", err.problem, allowed=err.allowed,
                                       value=err.value) from None
-                controller_options(spec, f"{key}.options")
+                get_controller(spec.name).check_scenario(
+                    controller_options(spec, f"{key}.options"), self, f"{key}.options")
             states += len(get_controller(spec.name).state_names)
         if states > MAX_STATES:
             raise ConfigError("robots.groups", f"the groups' controllers have {states} "

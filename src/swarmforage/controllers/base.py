@@ -161,6 +161,12 @@ class Controller(ABC):
         self.options = options
         self.context = context
 
+    @classmethod
+    def check_scenario(cls, options: Any, scenario: Any, key: str) -> None:
+        """Refuse ``options`` (validated, at ``key``) that do not fit ``scenario`` (an mlp
+        genome wanting more blobs than its camera keeps), before any result is written;
+        most controllers' options fit every scenario."""
+
     @abstractmethod
     def act(self, obs: Observation) -> Action:
         """Decide every robot's wheel speeds for this step."""

@@ -93,6 +93,12 @@ class Mlp(CompiledController):
     state_names = ("forward", "turn", "reverse")
     path_options = ("genome",)
 
+    @classmethod
+    def check_scenario(cls, options: MlpOptions, scenario, key: str) -> None:
+        """The genome's blob slots fit the scenario's camera (``camera.max_blobs``)."""
+        check_spec(load_genome(options.genome, f"{key}.genome").features,
+                   scenario.camera.max_blobs, f"{key}.genome")
+
     def __init__(self, options: MlpOptions, context: ControllerContext,
                  genome: Genome | None = None, weights: np.ndarray | None = None,
                  trial_genome: np.ndarray | None = None) -> None:
