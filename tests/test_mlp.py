@@ -7,6 +7,9 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -309,6 +312,24 @@ def test_rerun_gives_the_same_numbers_and_refuses_a_changed_genome(tmp_path):
     assert refused.exit_code == 2
     assert "controller.options.genome" in refused.output
     assert "changed since the run" in refused.output and not (tmp_path / "c").exists()
+
+
+def test_without_compiling_it_gives_the_compiled_numbers(learned, tmp_path):
+    """``NUMBA_DISABLE_JIT=1`` runs its decision as plain Python (to debug it)."""
+    args = ["run", str(learned), "--trials", "1", "--duration", "1", "--no-figures",
+            "--record", "all"]
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
+    subprocess.run([sys.executable, "-m", "swarmforage.cli", *args, "--out",
+                    str(tmp_path / "python")], check=True, env=env, capture_output=True,
+                   timeout=600)
+    compiled = invoke(*args, "--out", tmp_path / "compiled")
+    assert compiled.exit_code == 0, compiled.output
+    [plain] = (tmp_path / "python" / "recordings").glob("*.npz")
+    with np.load(plain) as a, np.load(tmp_path / "compiled" / "recordings" / plain.name) as b:
+        assert sorted(a.files) == sorted(b.files) and "poses" in a.files
+        for name in a.files:
+            assert np.array_equal(a[name], b[name]), name
+        assert np.ptp(a["poses"][..., :2], axis=1).max() > 0.005  # (B, T, N, 3): they moved
 
 
 def test_a_missing_genome_exits_2_naming_file_and_key_and_writes_nothing(tmp_path):
