@@ -237,6 +237,13 @@ def test_a_scenario_whose_camera_keeps_fewer_blobs_is_refused_before_any_run(tmp
     assert err.value.key == "robots.groups[0].options.genome"
 
 
+def test_a_python_genome_with_an_unusable_spec_is_refused():
+    genome = Genome(FeatureSpec(proximity=2), (3,))
+    with pytest.raises(ConfigError, match="proximity must be 0 or 1"):
+        Mlp.population(genome, np.zeros((1, genome.size)), np.zeros(1, np.int64),
+                       context(1, 2))
+
+
 # --- the routes that name it --------------------------------------------------------
 
 SCENARIO = """\
@@ -312,6 +319,9 @@ def test_rerun_gives_the_same_numbers_and_refuses_a_changed_genome(tmp_path):
     assert refused.exit_code == 2
     assert "controller.options.genome" in refused.output
     assert "changed since the run" in refused.output and not (tmp_path / "c").exists()
+    resumed = invoke("run", tmp_path / "learned.toml", "--out", tmp_path / "a",
+                     "--no-figures", "--resume")
+    assert resumed.exit_code == 2 and "files.genome.sha256" in resumed.output
 
 
 def test_without_compiling_it_gives_the_compiled_numbers(learned, tmp_path):
