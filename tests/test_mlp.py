@@ -105,8 +105,9 @@ def test_a_population_batch_gives_each_trial_what_its_genome_gives_alone():
     whole = Simulation(sc, 1, seeds, controller_factory=lambda ctx: Mlp.population(
         genome, weights, trial_genome, ctx)).run()
     for b, g in enumerate(trial_genome):
-        alone = Simulation(sc, 1, [seeds[b]], controller_factory=lambda ctx: Mlp.population(
-            genome, weights[g:g + 1], np.zeros(1, np.int64), ctx)).run()
+        row = weights[g:g + 1]
+        alone = Simulation(sc, 1, [seeds[b]], controller_factory=lambda ctx, row=row:
+                           Mlp.population(genome, row, np.zeros(1, np.int64), ctx)).run()
         assert same_results(whole.trials_part(slice(b, b + 1), 1), alone) == []
     # different genomes drive differently (the rows reach the kernel)
     assert not np.array_equal(whole.final_poses[0], whole.final_poses[1])
