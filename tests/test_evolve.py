@@ -93,7 +93,7 @@ def test_the_same_seed_gives_the_same_history_and_best(done, tmp_path):
     assert without_time(again.history) == without_time(first.history)
     assert np.array_equal(again.best_x, first.best_x)
     assert len(first.history) == 3 and first.best_x.shape == (first.evolution.dimension,)
-    assert first.best_fitness == max(row["best"] for row in first.history)
+    assert first.best_fitness == max(row["centre"] for row in first.history)
 
 
 def test_dask_workers_give_the_in_process_result_bit_for_bit(done, tmp_path):

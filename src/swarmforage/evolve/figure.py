@@ -1,4 +1,5 @@
-"""``fitness.png``: the generations' best and mean training fitness (matplotlib, no
+"""``fitness.png``: the generations' training fitness: the search centre's, the best and
+the mean of the population (matplotlib, no
 pyplot state, like :mod:`swarmforage.figures`)."""
 
 from __future__ import annotations
@@ -16,14 +17,17 @@ from .spec import Evolution  # noqa: E402
 
 
 def fitness_figure(path: Path, evolution: Evolution, history: list[dict]) -> Path:
-    """Best and mean fitness per generation (each generation on new trial seeds, so the
-    curves are noisy; the held-out evaluation is the claim)."""
+    """The centre's, the best and the mean fitness per generation (each generation on
+    new trial seeds, so the curves are noisy; the held-out evaluation is the claim)."""
     fig = Figure(figsize=(6.0, 3.6), layout="constrained")
     ax = fig.add_subplot()
     g = [row["generation"] for row in history]
-    ax.plot(g, [row["best"] for row in history], marker=".",
-            label="the generation's best genome")
-    ax.plot(g, [row["mean"] for row in history], marker=".", label="population mean")
+    ax.plot(g, [row["centre"] for row in history], marker=".",
+            label="search centre (the saved genome is the highest)")
+    ax.plot(g, [row["best"] for row in history], marker=".", alpha=0.6,
+            label="the population's best")
+    ax.plot(g, [row["mean"] for row in history], marker=".", alpha=0.6,
+            label="population mean")
     f = evolution.spec.fitness
     ax.set_xlabel("generation")
     ax.set_ylabel(f"{f.metric} (mean of {f.trials} trials)")

@@ -5,7 +5,7 @@ The output folder holds only files of this module's :data:`OUTPUTS`; a folder ho
 any of them without our checkpoint, or a checkpoint of another evolution (another
 :meth:`~.spec.Evolution.digest`), is refused, so no file the run did not write is ever
 changed. The checkpoint is written first and atomically (pickle of the CMA state, the
-generation count, the history, the best genome so far, and the numpy global random state
+generation count, the history, the saved genome so far, and the numpy global random state
 pycma may draw from outside its sampler), then the files derived from it.
 
 Exactness: CMA-ES samples with its own ``randn`` (a :class:`Normal` holding a
@@ -49,7 +49,7 @@ OUTPUTS = (CHECKPOINT, "history.csv", "fitness.png", "best.npz", "best-options.t
            "best.toml", "evaluation.csv", "evaluation.json")
 #: The checkpoint's marker and version: a pickle without them is not ours.
 FORMAT, FORMAT_VERSION = "swarmforage-evolve", 1
-HISTORY = ("generation", "best", "mean", "median", "sigma", "evaluations", "seconds")
+HISTORY = ("generation", "centre", "best", "mean", "median", "sigma", "evaluations", "seconds")
 
 
 class Normal:
@@ -212,34 +212,41 @@ def write_outputs(out: Path, evolution: Evolution, state: State) -> None:
 
 
 def _generation(evolution: Evolution, state: State, runner: Runner) -> dict:
-    """Ask, judge and tell one generation; returns its history row."""
+    """Ask, judge and tell one generation; returns its history row.
+
+    The search distribution's centre (pycma's mean, which the population was sampled
+    around) is judged on the same trials as the population: with a noisy fitness, the
+    best of a population mostly had lucky trials, while the centre averages the
+    population's information. The saved genome is the centre of highest fitness."""
     started = time.perf_counter()
     with _own_random(state):
         xs = state.es.ask()
-    X = np.asarray(xs, dtype=np.float64)
+    centre = np.asarray(state.es.mean, dtype=np.float64)
+    X = np.vstack([np.asarray(xs, dtype=np.float64), centre[None, :]])
     seeds = evolution.train_seeds(state.generation)
     if evolution.genome is not None:
         job = Job((evolution.train,), seeds, evolution.genome, X)
     else:
         job = Job(tuple(evolution.train.replace(controller=evolution.controller_of(x))
                         for x in X), seeds)
-    fitness = runner(job).mean(axis=1)
-    bad = np.flatnonzero(~np.isfinite(fitness))
+    judged = runner(job).mean(axis=1)
+    bad = np.flatnonzero(~np.isfinite(judged))
     if bad.size:  # CMA-ES cannot rank them; the checkpoint stays at the last generation
         saved = (f"generations 0-{state.generation - 1} are saved" if state.generation
                  else "no generation is saved")
         raise MetricFailed(f"metric {evolution.spec.fitness.metric!r} gave non-finite values "
-                           f"for genomes {bad.tolist()} of generation {state.generation}; "
-                           f"{saved}")
+                           f"for genomes {bad.tolist()} of generation {state.generation} "
+                           f"(the last is the centre); {saved}")
+    fitness, centre_fitness = judged[:-1], float(judged[-1])
     with _own_random(state):
         state.es.tell(xs, (-fitness).tolist())  # pycma minimises
-    top = int(np.argmax(fitness))
-    if fitness[top] > state.best_fitness:
-        state.best_x, state.best_fitness = X[top].copy(), float(fitness[top])
+    if centre_fitness > state.best_fitness:
+        state.best_x, state.best_fitness = centre, centre_fitness
         state.best_generation = state.generation
-    row = {"generation": state.generation, "best": float(fitness[top]),
-           "mean": float(fitness.mean()), "median": float(np.median(fitness)),
-           "sigma": float(state.es.sigma), "evaluations": int(X.shape[0] * seeds.size),
+    row = {"generation": state.generation, "centre": centre_fitness,
+           "best": float(fitness.max()), "mean": float(fitness.mean()),
+           "median": float(np.median(fitness)), "sigma": float(state.es.sigma),
+           "evaluations": int(X.shape[0] * seeds.size),
            "seconds": time.perf_counter() - started}
     state.history.append(row)
     state.generation += 1
@@ -352,10 +359,11 @@ def _warn_layouts(evolution: Evolution) -> None:
 
 def _status(state: State, total: int) -> str:
     best = "-" if state.best_x is None else f"{state.best_fitness:.4g}"
-    return f"{state.generation}/{total} best {best}"
+    return f"{state.generation}/{total} saved {best}"
 
 
 def _line(row: dict) -> str:
     rate = row["evaluations"] / row["seconds"] if row["seconds"] > 0 else float("inf")
-    return (f"generation {row['generation']}: best {row['best']:.4g}  mean "
+    return (f"generation {row['generation']}: centre {row['centre']:.4g}  best "
+            f"{row['best']:.4g}  mean "
             f"{row['mean']:.4g}  sigma {row['sigma']:.3g}  {rate:.1f} evaluations/s")
