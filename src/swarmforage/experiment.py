@@ -37,7 +37,7 @@ from .results import BatchResult
 from .rng import trial_seeds
 from .scenario import Scenario, load_scenario, scenario_from_dict
 from .storage import (BATCHES, MANIFEST, NOT_SAVED, Results, ResultsDir, ResultsDirError,
-                      _sha256, slug)
+                      file_sha256, slug)
 
 #: The paper's study, scenario 1 (one robot) and scenario 2 (five robots), per controller
 #: variant: ``code`` (the appendix listing, which produced the paper's numbers; the default)
@@ -244,7 +244,7 @@ def _controller_record(spec, origin) -> dict:
     for option in get_controller(spec.name).path_options:
         path = spec.options.get(option)
         if isinstance(path, str):
-            files[option] = {"path": path, "sha256": _sha256(Path(path))}
+            files[option] = {"path": path, "sha256": file_sha256(Path(path))}
     return {**origin.as_dict(), "files": files} if files else origin.as_dict()
 
 
@@ -252,7 +252,7 @@ def _check_files_unchanged(record: dict, where: str) -> None:
     """Refuse a controller's option file (``files`` of :func:`_controller_record`) that is
     gone or differs from the one a saved run read (``where``: which run)."""
     for option, file in (record.get("files") or {}).items():
-        now = _sha256(Path(file["path"]))
+        now = file_sha256(Path(file["path"]))
         if now != file["sha256"]:
             state = "is gone" if now is None else "changed since the run"
             raise ConfigError(f"controller.options.{option}", f"{file['path']} of {where} "

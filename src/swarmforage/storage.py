@@ -218,7 +218,7 @@ class ResultsDir:
         if not isinstance(files, dict) or not wanted <= set(files):
             return f"{record_path.name} does not list the batch's tables"
         for name, digest in files.items():
-            if _sha256(self.path / name) != digest:
+            if file_sha256(self.path / name) != digest:
                 return f"{name} is missing or differs from what was saved"
         return None
 
@@ -235,7 +235,7 @@ class ResultsDir:
         if recording is not None:
             written.append(recording.save(self.path / RECORDINGS / f"{key}.npz"))
         written += [write_parquet(self.batch_path(key, t), tables[t]) for t in TABLES]
-        files = {p.relative_to(self.path).as_posix(): _sha256(p) for p in written}
+        files = {p.relative_to(self.path).as_posix(): file_sha256(p) for p in written}
         write_json(self._record_path(key), {"batch": identity, "files": files})
 
     def combine(self, keys: Iterable[str], *, csv: bool) -> None:
@@ -298,7 +298,7 @@ def _check_same_plugins(path: Path, old: dict, new: dict) -> None:
                 "use --overwrite or another --out")
 
 
-def _sha256(path: Path) -> str | None:
+def file_sha256(path: Path) -> str | None:
     """The file's SHA-256 (hex), None if it cannot be read."""
     try:
         with path.open("rb") as f:

@@ -24,7 +24,6 @@ says it is this task of this sweep and its file still has the recorded checksum
 
 from __future__ import annotations
 
-import hashlib
 import json
 from dataclasses import dataclass
 from functools import cached_property
@@ -36,7 +35,7 @@ import pyarrow as pa
 from ..experiment import manifest
 from ..metrics import TABLES
 from ..scenario import Scenario
-from ..storage import (MANIFEST, ResultsDir, ResultsDirError, first_difference,
+from ..storage import (MANIFEST, ResultsDir, ResultsDirError, file_sha256, first_difference,
                        plan_scenarios, write_json, write_parquet)
 from .spec import Sweep
 from .tasks import Task
@@ -83,10 +82,6 @@ def _record(task: Task) -> dict:
             "seeds": [int(s) for s in b.seeds]}
 
 
-def _sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
-
-
 def verified(folder: Path, task: Task) -> bool:
     """Whether ``task`` is saved: its record is this task's, and each of its files has
     the SHA-256 recorded when it was written (anything unreadable is simply not saved;
@@ -95,7 +90,7 @@ def verified(folder: Path, task: Task) -> bool:
         record = json.loads(record_path(folder, task).read_text())
         files = record.get("files") if isinstance(record, dict) else None
         return (isinstance(files, dict) and set(files) == set(TABLES)
-                and all(files[t] == _sha256(task_path(folder, task, t)) for t in TABLES)
+                and all(files[t] == file_sha256(task_path(folder, task, t)) for t in TABLES)
                 and {k: record.get(k) for k in _record(task)} == _record(task))
     except (OSError, ValueError):
         return False
@@ -104,8 +99,9 @@ def verified(folder: Path, task: Task) -> bool:
 def write_task(folder: Path, task: Task, tables: dict[str, pd.DataFrame]) -> None:
     """Save a task's tables, then its record (which makes it count as saved)."""
     paths = {t: write_parquet(task_path(folder, task, t), tables[t]) for t in TABLES}
+    files = {t: file_sha256(p) for t, p in paths.items()}
     write_json(record_path(folder, task), {**_record(task), "rows": len(tables[TRIALS]),
-                                           "files": {t: _sha256(p) for t, p in paths.items()}})
+                                           "files": files})
 
 
 #: How each table's rows are ordered (after the cell), a run's order.
