@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -23,16 +24,12 @@ from swarmforage.learn.genome import Genome
 from swarmforage.scenario import load_scenario, scenario_from_dict
 from swarmforage.sweep.cluster import dask_client
 
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "learning" / "forage5.toml"
+
 
 def forage5(duration: float):
-    """The paper's 5-robot scene with a random layout of 40 disks and robots per trial
-    (as examples/learning/forage5.toml)."""
-    data = load_scenario("paper-5robots").to_dict()
-    data["name"] = "forage5-bench"
-    data["disks"].pop("positions")
-    data["disks"].update(count=40, layout="trial")
-    data["robots"].pop("rounds")
-    data["robots"].update(layout="trial", random_rounds=1)
+    """The learning example's world (examples/learning/forage5.toml), ``duration`` long."""
+    data = load_scenario(EXAMPLE).to_dict()
     data["run"].update(duration=duration, foraging_time=duration)
     return scenario_from_dict(data)
 

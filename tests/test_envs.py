@@ -124,6 +124,11 @@ def test_a_trial_terminates_when_every_item_is_done():
 
 
 def test_the_random_policy_loop_of_the_docs_runs():
+    """docs/learning.md shows the example's loop: every line of it is the file's."""
+    doc = (ROOT / "docs" / "learning.md").read_text().split("### A minimal training loop")[1]
+    shown = doc.split("```python\n")[1].split("```")[0].splitlines()
+    example = (ROOT / "examples/learning/random_policy.py").read_text().splitlines()
+    assert len(shown) > 5 and all(line in example for line in shown)
     done = subprocess.run([sys.executable, str(ROOT / "examples/learning/random_policy.py"),
                            "2"], capture_output=True, text=True, timeout=300, check=False)
     assert done.returncode == 0, done.stderr

@@ -33,15 +33,22 @@ def media(name: str) -> tuple[Path, Path]:
     """Write ``docs/img/<name>.gif`` and ``docs/img/<name>.png``; return their paths."""
     scenario = load_scenario(name)
     seeds = trial_seeds(scenario.run.seed, scenario.seed_name, 1, 1)
+    return write_media(scenario, seeds, name, STILL, END, SPEED)
+
+
+def write_media(scenario, seeds, stem: str, still: float, end: float, speed: float
+                ) -> tuple[Path, Path]:
+    """Record round 1's trial of ``seeds`` (one seed) of ``scenario``; write
+    ``docs/img/<stem>.gif`` (until ``end`` [s] at ``speed``) and a still at ``still``."""
     result = simulate(scenario, 1, seeds, record=RecordSpec(every=1))
     frames = TrialFrames.from_recording(result.recording, 0)
-    gif = animate(frames, IMG / f"{name}.gif", end=END, speed=SPEED, dpi=55, progress=False)
+    gif = animate(frames, IMG / f"{stem}.gif", end=end, speed=speed, dpi=55, progress=False)
     view = ArenaView(frames.scene, t_end=float(frames.times[-1]),
                      robots=frames.poses.shape[1], full_curve=None,
                      legend_states=sorted(set(frames.state.reshape(-1).tolist())))
     FigureCanvasAgg(view.figure)
-    view.update(frames.frame(int(round(STILL / scenario.physics.dt)), trail_seconds=10.0))
-    png = IMG / f"{name}.png"
+    view.update(frames.frame(int(round(still / scenario.physics.dt)), trail_seconds=10.0))
+    png = IMG / f"{stem}.png"
     view.figure.savefig(png, dpi=80)
     return gif, png
 
