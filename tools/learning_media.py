@@ -1,7 +1,7 @@
 """The learning example's pictures in docs/img, from a finished `swarmforage evolve`
 folder: the evolved network and the paper's DFSM (the baseline) on the same held-out
-layout (the evaluation's first trial), a replay GIF of each (30 s at x3) and a still at
-15 s, and the evolution's fitness figure.
+layout (the evaluation's first trial), a replay GIF of each (30 s at x3), and the
+evolution's fitness figure.
 
     python -m tools.learning_media [EVOLVE_OUT]     (default results/evolve/forage5)
 """
@@ -16,7 +16,7 @@ from pathlib import Path
 from swarmforage.scenario import load_scenario
 from tools.world_media import IMG, ROOT, write_media
 
-STILL, END, SPEED = 15.0, 30.0, 3.0
+END, SPEED = 30.0, 3.0
 
 
 def main(argv: list[str]) -> int:
@@ -26,8 +26,8 @@ def main(argv: list[str]) -> int:
     seeds = [int(first["seed"])]
     evolved = load_scenario(out / "best.toml")
     baseline = load_scenario(ROOT / "examples" / "learning" / "forage5.toml")
-    paths = [*write_media(evolved, seeds, "forage5-evolved", STILL, END, SPEED),
-             *write_media(baseline, seeds, "forage5-dfsm", STILL, END, SPEED)]
+    paths = [*write_media(evolved, seeds, "forage5-evolved", None, END, SPEED),
+             *write_media(baseline, seeds, "forage5-dfsm", None, END, SPEED)]
     paths.append(Path(shutil.copyfile(out / "fitness.png", IMG / "forage5-fitness.png")))
     print(f"held-out trial 0 (seed {seeds[0]}): evolved {first['best']}, DFSM "
           f"{first['baseline']} disks")

@@ -29,20 +29,23 @@ NAMES = ("nest-foraging", "obstacles", "open-foraging", "circle-aggregation")
 STILL, END, SPEED = 30.0, 40.0, 4.0
 
 
-def media(name: str) -> tuple[Path, Path]:
+def media(name: str) -> tuple[Path, ...]:
     """Write ``docs/img/<name>.gif`` and ``docs/img/<name>.png``; return their paths."""
     scenario = load_scenario(name)
     seeds = trial_seeds(scenario.run.seed, scenario.seed_name, 1, 1)
     return write_media(scenario, seeds, name, STILL, END, SPEED)
 
 
-def write_media(scenario, seeds, stem: str, still: float, end: float, speed: float
-                ) -> tuple[Path, Path]:
+def write_media(scenario, seeds, stem: str, still: float | None, end: float, speed: float
+                ) -> tuple[Path, ...]:
     """Record round 1's trial of ``seeds`` (one seed) of ``scenario``; write
-    ``docs/img/<stem>.gif`` (until ``end`` [s] at ``speed``) and a still at ``still``."""
+    ``docs/img/<stem>.gif`` (until ``end`` [s] at ``speed``) and a still ``<stem>.png`` at
+    ``still`` [s] (None: no still)."""
     result = simulate(scenario, 1, seeds, record=RecordSpec(every=1))
     frames = TrialFrames.from_recording(result.recording, 0)
     gif = animate(frames, IMG / f"{stem}.gif", end=end, speed=speed, dpi=55, progress=False)
+    if still is None:
+        return (gif,)
     view = ArenaView(frames.scene, t_end=float(frames.times[-1]),
                      robots=frames.poses.shape[1], full_curve=None,
                      legend_states=sorted(set(frames.state.reshape(-1).tolist())))
