@@ -88,6 +88,32 @@ _WORKERS = click.option("--workers", type=int, default=None,
                              "1 when every batch takes the compiled step (a compiled "
                              "controller, compiled stages: it uses every "
                              "core through threads), else one per core.")
+def _cluster_options(work: str) -> Callable:
+    """--scheduler and its TLS files, as sweep and evolve take them (``work``: what the
+    local cluster is started for)."""
+    options = [
+        click.option("--scheduler", metavar="ADDRESS", help="A running Dask scheduler, "
+                     "which must be trusted (results come back pickled), e.g. "
+                     "tcp://10.0.0.5:8786 or tls://... (default: a private local cluster: "
+                     f"loopback, TLS, started for the {work})."),
+        click.option("--tls-ca-file", type=click.Path(exists=True, dir_okay=False),
+                     help="With a tls:// --scheduler: the CA certificate the cluster's "
+                     "certificates are signed by."),
+        click.option("--tls-cert", type=click.Path(exists=True, dir_okay=False),
+                     help="With a tls:// --scheduler: this client's certificate (signed "
+                     "by that CA)."),
+        click.option("--tls-key", type=click.Path(exists=True, dir_okay=False),
+                     help="With a tls:// --scheduler: the certificate's private key (if "
+                     "not in --tls-cert)."),
+    ]
+
+    def decorate(command: Callable) -> Callable:
+        for option in reversed(options):
+            command = option(command)
+        return command
+    return decorate
+
+
 _JSON = click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON "
                      "(per scenario and round: every trial's value, mean, std, 68 % ranges) "
                      "instead of tables.")
@@ -273,20 +299,12 @@ def report(results_dir: Path, as_json: bool) -> None:
 @click.option("--out", type=click.Path(path_type=Path), help="Results folder (default: "
               "results/<sweep name>). Running again into it skips the saved tasks that "
               "verify.")
-@click.option("--scheduler", metavar="ADDRESS", help="A running Dask scheduler, which must "
-              "be trusted (results come back pickled), e.g. tcp://10.0.0.5:8786 or tls://... "
-              "(default: a private local cluster: loopback, TLS, started for the sweep).")
+@_cluster_options("sweep")
 @click.option("--workers", type=int, default=2, show_default=True, help="Worker processes "
               "of the local cluster, one thread each (not used with --scheduler); at most 4 "
               "per core and as many as the free memory holds.")
 @click.option("--dashboard", is_flag=True, help="Serve the local cluster's Dask dashboard "
               "on 127.0.0.1 (unauthenticated: any local user can read it).")
-@click.option("--tls-ca-file", type=click.Path(exists=True, dir_okay=False), help="With a "
-              "tls:// --scheduler: the CA certificate the cluster's certificates are signed by.")
-@click.option("--tls-cert", type=click.Path(exists=True, dir_okay=False), help="With a "
-              "tls:// --scheduler: this client's certificate (signed by that CA).")
-@click.option("--tls-key", type=click.Path(exists=True, dir_okay=False), help="With a "
-              "tls:// --scheduler: the certificate's private key (if not in --tls-cert).")
 @click.option("--trials", type=int, help="Trials per round of every cell (default: the "
               "sweep file's trials).")
 @click.option("--seed", type=int, help="Master seed every trial seed derives from "
@@ -328,18 +346,10 @@ def sweep_command(sweep_file: str, out: Path | None, scheduler: str | None, work
 @click.argument("evolve_file", metavar="EVOLVE", type=click.Path(path_type=Path))
 @click.option("--out", type=click.Path(path_type=Path), help="Output folder (default: "
               "results/evolve/<name>). Running again into it resumes from its checkpoint.")
-@click.option("--scheduler", metavar="ADDRESS", help="A running Dask scheduler, which must "
-              "be trusted (results come back pickled), e.g. tcp://10.0.0.5:8786 or tls://... "
-              "(default: a private local cluster: loopback, TLS).")
+@_cluster_options("evolution")
 @click.option("--workers", type=int, default=2, show_default=True, help="Worker processes "
               "of the local cluster (not used with --scheduler); 0: run every trial in this "
               "process. The results are the same bit for bit.")
-@click.option("--tls-ca-file", type=click.Path(exists=True, dir_okay=False), help="With a "
-              "tls:// --scheduler: the CA certificate the cluster's certificates are signed by.")
-@click.option("--tls-cert", type=click.Path(exists=True, dir_okay=False), help="With a "
-              "tls:// --scheduler: this client's certificate (signed by that CA).")
-@click.option("--tls-key", type=click.Path(exists=True, dir_okay=False), help="With a "
-              "tls:// --scheduler: the certificate's private key (if not in --tls-cert).")
 @click.option("--evaluate-only", is_flag=True, help="Only the held-out evaluation of the "
               "best genome already in --out.")
 @click.option("--quiet", is_flag=True, help="No progress bar or per-generation lines.")

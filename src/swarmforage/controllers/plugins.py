@@ -32,6 +32,7 @@ import importlib.util
 import os
 import re
 import sys
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
@@ -187,6 +188,23 @@ def _one_line(err: BaseException) -> str:
     if isinstance(err, SyntaxError):
         return f"SyntaxError: {err.msg} (line {err.lineno})"
     return f"{type(err).__name__}: {' '.join(str(err).split())}"
+
+
+def find(name: object, kind: PluginKind, registry: Mapping[str, type], what: str,
+         allowed: str) -> type:
+    """The class ``name`` names by its route (:func:`route_of`): a file or a module, a
+    name in ``registry`` (the built-ins), else an installed entry point; a ConfigError at
+    ``kind.key`` saying it is no ``what`` name, with the ``allowed`` ones, otherwise."""
+    if not isinstance(name, str):
+        raise ConfigError(kind.key, f"{name!r} is not a {what} name", allowed=allowed)
+    if route_of(name) != "registry":
+        return load(name, kind)
+    if name in registry:
+        return registry[name]
+    found = entry_points(kind).get(name)
+    if found is not None:
+        return load_entry_point(name, found, kind)
+    raise ConfigError(kind.key, f"{name!r} is not a registered {what}", allowed=allowed)
 
 
 def entry_points(kind: PluginKind = CONTROLLERS) -> dict[str, importlib.metadata.EntryPoint]:

@@ -32,6 +32,13 @@ from ..task.items import CARRY, COLLECTED, GONE, item_params
 from .rewards import Reward, build_reward
 
 
+def no_rendering(render_mode: None) -> None:
+    """The environments draw nothing: refuse another ``render_mode`` than None."""
+    if render_mode is not None:
+        raise ValueError(f"render_mode {render_mode!r}: only None (use swarmforage "
+                         "replay or animate for pictures)")
+
+
 class EnvCore:
     """``trials`` trials of round ``round_number`` of ``scenario`` (a
     :class:`~swarmforage.scenario.Scenario`, a built-in's name or a file), stepped by

@@ -9,7 +9,7 @@ from typing import ClassVar
 import numpy as np
 
 from . import require, spaces
-from .core import EnvCore
+from .core import EnvCore, no_rendering
 
 _pz = require("pettingzoo")
 
@@ -23,10 +23,7 @@ class SwarmParallelEnv(_pz.ParallelEnv):
     metadata: ClassVar[dict] = {"name": "swarmforage_parallel_v0", "render_modes": []}
 
     def __init__(self, scenario, *, render_mode: None = None, **options) -> None:
-        if render_mode is not None:
-            raise ValueError(f"render_mode {render_mode!r}: only None (use swarmforage "
-                             "replay or animate for pictures)")
-        self.render_mode = None
+        self.render_mode = no_rendering(render_mode)
         self.core = EnvCore(scenario, 1, **options)
         self.possible_agents = [f"robot_{i}" for i in range(self.core.robots)]
         self.agents: list[str] = []

@@ -174,18 +174,8 @@ def reward_names() -> list[str]:
 def get_reward(name: str, key: str = KIND.key) -> type[Reward]:
     """The reward class ``name`` names (a relative file route: from the working folder;
     ``key``: the argument naming it, for errors)."""
-    kind = KIND.at(key)
     allowed = ", ".join(reward_names()) + ", FILE.py:Class or package.module:Class"
-    if not isinstance(name, str):
-        raise ConfigError(key, f"{name!r} is not a reward name", allowed=allowed)
-    if plugins.route_of(name) != "registry":
-        return plugins.load(name, kind)
-    if name in _REGISTRY:
-        return _REGISTRY[name]
-    found = plugins.entry_points(KIND).get(name)
-    if found is not None:
-        return plugins.load_entry_point(name, found, kind)
-    raise ConfigError(key, f"{name!r} is not a registered reward", allowed=allowed)
+    return plugins.find(name, KIND.at(key), _REGISTRY, "reward", allowed)
 
 
 def build_reward(reward: str | Reward, options: dict | None, scenario: Scenario) -> Reward:

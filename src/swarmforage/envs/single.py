@@ -10,7 +10,7 @@ from typing import ClassVar
 import numpy as np
 
 from . import require, spaces
-from .core import EnvCore
+from .core import EnvCore, no_rendering
 
 _gym = require("gymnasium")
 
@@ -22,10 +22,7 @@ class SwarmEnv(_gym.Env):
     metadata: ClassVar[dict] = {"render_modes": []}
 
     def __init__(self, scenario, *, render_mode: None = None, **options) -> None:
-        if render_mode is not None:
-            raise ValueError(f"render_mode {render_mode!r}: only None (use swarmforage "
-                             "replay or animate for pictures)")
-        self.render_mode = None
+        self.render_mode = no_rendering(render_mode)
         self.core = EnvCore(scenario, 1, **options)
         n = self.core.robots
         self.observation_space = spaces.observation_space(self.core.spec, n)

@@ -62,17 +62,7 @@ def installed() -> list[str]:
 
 def get_metric(name: str, key: str = KIND.key) -> type[Metric]:
     """The metric class ``name`` names (``key``: the scenario key naming it, for errors)."""
-    kind = KIND.at(key)
-    if not isinstance(name, str):
-        raise ConfigError(key, f"{name!r} is not a metric name", allowed=_allowed())
-    if plugins.route_of(name) != "registry":
-        return plugins.load(name, kind)
-    if name in _REGISTRY:
-        return _REGISTRY[name]
-    found = plugins.entry_points(KIND).get(name)
-    if found is not None:
-        return plugins.load_entry_point(name, found, kind)
-    raise ConfigError(key, f"{name!r} is not a registered metric", allowed=_allowed())
+    return plugins.find(name, KIND.at(key), _REGISTRY, "metric", _allowed())
 
 
 def _allowed() -> str:
