@@ -1,5 +1,6 @@
 """What one generation of ``swarmforage evolve`` costs:
-``python -m benchmarks.evolve [--population 16] [--trials 10] [--duration 30] [--workers 2]``.
+``python -m benchmarks.evolve [--population 16] [--trials 10] [--duration 30] [--workers 2]``,
+and what the shipped example costs whole: ``python -m benchmarks.evolve --example``.
 
 A generation of the learning example's size (16 genomes of an 8-hidden mlp, 10 trials
 each, 30 s, five e-pucks and 40 disks in the paper's arena, a random layout per trial),
@@ -7,11 +8,21 @@ judged in this process (one batch of 160 trials) and on a private local Dask clu
 (the generation cut into one task per worker). Genome-trials/s and robot-steps/s, after
 a warm-up generation (compilation, the cluster's start). Numbers, not assertions: the
 machine may be shared (the load average is printed).
+
+``--example`` runs ``swarmforage evolve examples/learning/forage5.evolve.toml`` into a new
+temporary folder, as a user would (the default local cluster; ``--fresh-cache``: with an
+empty numba cache, so compiling is counted as on a fresh machine), and prints its wall
+time, its first generation's and the held-out result.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
+import json
+import subprocess
+import sys
+import tempfile
 import os
 import time
 from pathlib import Path
@@ -49,6 +60,29 @@ def time_it(runner: Runner, job: Job, repeats: int) -> tuple[float, np.ndarray]:
     return (time.perf_counter() - start) / repeats, values
 
 
+def example(fresh_cache: bool) -> None:
+    """The shipped example, whole, timed from outside (see the module docstring)."""
+    spec = EXAMPLE.with_name("forage5.evolve.toml")
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, **({"NUMBA_CACHE_DIR": f"{tmp}/numba"} if fresh_cache else {}))
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "swarmforage.cli", "evolve", str(spec),
+                        "--out", f"{tmp}/out", "--quiet"], check=True, env=env,
+                       stdout=subprocess.DEVNULL)
+        wall = time.perf_counter() - start
+        with open(f"{tmp}/out/history.csv", newline="") as f:
+            history = list(csv.DictReader(f))
+        summary = json.loads(Path(f"{tmp}/out/evaluation.json").read_text())
+    d = summary["difference"]
+    print(f"example: {len(history)} generations, {os.cpu_count()} cores, load "
+          f"{os.getloadavg()[0]:.2f}, {'empty' if fresh_cache else 'existing'} numba cache")
+    print(f"wall {wall / 60:.1f} min, first generation {float(history[0]['seconds']):.0f} s, "
+          f"later ones {np.median([float(r['seconds']) for r in history[1:]]):.2f} s each")
+    print(f"held-out ({summary['trials']} trials): evolved {summary['best']['mean']:.2f}, "
+          f"baseline {summary['baseline']['mean']:.2f}, difference {d['mean']:+.2f} "
+          f"[{d['low']:+.2f}, {d['high']:+.2f}]")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--population", type=int, default=16)
@@ -56,7 +90,14 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=30.0)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--example", action="store_true",
+                        help="time the shipped example instead, whole")
+    parser.add_argument("--fresh-cache", action="store_true",
+                        help="--example with an empty numba cache")
     args = parser.parse_args()
+    if args.example:
+        example(args.fresh_cache)
+        return
     sc = forage5(args.duration)
     job = generation(sc, args.population, args.trials)
     steps = round(args.duration / sc.physics.dt)
