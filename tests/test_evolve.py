@@ -280,3 +280,20 @@ def test_a_metric_file_is_relative_to_the_evolution_file(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path / "elsewhere")
     done = evolve(path, tmp_path / "out", evaluate=False)
     assert done.best_fitness > 0.0  # the robots start spread over the arena
+
+
+def test_the_workers_get_every_group_controllers_file():
+    """A mixed swarm's baseline runs every group's controller: a Dask task carries each
+    file controller (and the metric file), not only the scenario's [controller]'s."""
+    from swarmforage.controllers import plugins
+    from swarmforage.evolve.fitness import job_sources
+    from swarmforage.scenario import scenario_from_dict
+
+    greedy = Path(__file__).resolve().parents[1] / "examples" / "controllers" / "greedy.py"
+    scenario = scenario_from_dict({
+        "name": "mixed", "run": {"trials": 1, "duration": 1.0},
+        "robots": {"count": 3, "groups": [
+            {"name": "paper", "count": 2},
+            {"name": "greedy", "count": 1, "controller": f"{greedy}:Greedy"}]}})
+    sources = job_sources(scenario, "collected")
+    assert [s.sha256 for s in sources] == [plugins.sha256_of(greedy)]

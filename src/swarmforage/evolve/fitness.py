@@ -24,6 +24,7 @@ from ..learn.genome import Genome
 from ..metrics import get_metric
 from ..scenario import Scenario
 from ..schema import from_mapping
+from ..sweep.tasks import controller_names
 
 if TYPE_CHECKING:
     from distributed import Client
@@ -78,8 +79,10 @@ def run_job(job: Job, metric: str, round_number: int,
 
 
 def job_sources(scenario: Scenario, metric: str) -> tuple[PluginSource, ...]:
-    """The plug-in files a worker needs: the controller's and the metric's (file routes)."""
-    found = (source_of(scenario.controller.name), source_of(metric, "fitness.metric"))
+    """The plug-in files a worker needs: every group's controller's (the baseline of a
+    mixed swarm runs them all) and the metric's (file routes)."""
+    found = (*(source_of(name) for name in controller_names(scenario)),
+             source_of(metric, "fitness.metric"))
     return tuple(s for s in found if s is not None)
 
 
