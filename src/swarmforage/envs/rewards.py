@@ -26,6 +26,7 @@ from ..errors import ConfigError
 from ..results import COLLECTED, DELIVERED, ItemEvents
 from ..scenario import Scenario
 from ..schema import from_mapping, option
+from ..metrics.builtin import events_by_robot
 from ..task.metrics import grouped_robots, measures_aggregation
 
 
@@ -72,20 +73,13 @@ class Reward(ABC):
         return out
 
 
-def by_robot(events: ItemEvents, kind: int, shape: tuple[int, int]) -> np.ndarray:
-    """``(B, N)`` how many events of ``kind`` each robot made."""
-    keep = (events.kind == kind) & (events.robot >= 0)
-    flat = events.trial[keep].astype(np.int64) * shape[1] + events.robot[keep]
-    return np.bincount(flat, minlength=shape[0] * shape[1]).reshape(shape).astype(float)
-
-
 class Collected(Reward):
     """+1 to the robot that touch-collected an item in this step."""
 
     name = "collected"
 
     def step(self, sim, events, ending):
-        return by_robot(events, COLLECTED, sim.state.poses.shape[:2])
+        return events_by_robot(events, COLLECTED, sim.state.poses.shape[:2]).astype(float)
 
 
 class Delivered(Reward):
@@ -94,7 +88,7 @@ class Delivered(Reward):
     name = "delivered"
 
     def step(self, sim, events, ending):
-        return by_robot(events, DELIVERED, sim.state.poses.shape[:2])
+        return events_by_robot(events, DELIVERED, sim.state.poses.shape[:2]).astype(float)
 
 
 class Aggregated(Reward):

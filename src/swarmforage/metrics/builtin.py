@@ -6,21 +6,26 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..results import COLLECTED, DELIVERED, BatchResult
+from ..results import COLLECTED, DELIVERED, BatchResult, ItemEvents
 from ..task.metrics import foraging_read_time, grouped_robots, measures_aggregation
 from .base import Metric
 
 
-def per_robot(result: BatchResult, kind: int, until: int | None = None) -> np.ndarray:
-    """``(B, N)`` events of ``kind`` by each robot, those that end by grid point ``until``
-    (an event of step s ends at point s + 1; None: all)."""
-    e = result.events
-    b, n = result.final_poses.shape[:2]
-    keep = (e.kind == kind) & (e.robot >= 0)
+def events_by_robot(events: ItemEvents, kind: int, shape: tuple[int, int],
+                    until: int | None = None) -> np.ndarray:
+    """``(B, N)`` how many ``events`` of ``kind`` each robot made (``shape``: trials,
+    robots), those that end by grid point ``until`` (an event of step s ends at point
+    s + 1; None: all)."""
+    keep = (events.kind == kind) & (events.robot >= 0)
     if until is not None:
-        keep &= e.step + 1 <= until
-    flat = e.trial[keep].astype(np.int64) * n + e.robot[keep]
-    return np.bincount(flat, minlength=b * n).reshape(b, n)
+        keep &= events.step + 1 <= until
+    flat = events.trial[keep].astype(np.int64) * shape[1] + events.robot[keep]
+    return np.bincount(flat, minlength=shape[0] * shape[1]).reshape(shape)
+
+
+def per_robot(result: BatchResult, kind: int, until: int | None = None) -> np.ndarray:
+    """``(B, N)`` events of ``kind`` by each robot of ``result`` (:func:`events_by_robot`)."""
+    return events_by_robot(result.events, kind, result.final_poses.shape[:2], until)
 
 
 def _items_word(metric: Metric) -> str:
