@@ -164,6 +164,23 @@ def _respawn(b, d, key, step, disks, prm):
 
 
 @jit
+def _nearest_with_room(xy, px, py, close, found, dense, carrying, capacity):
+    """The robot of ``xy`` nearest ``(px, py)`` among the ``found`` candidates (all
+    robots when ``dense``, else ``close[:found]``) carrying fewer than ``capacity``
+    items, and its squared distance (-1 and inf for none)."""
+    best, best_d2 = -1, np.inf
+    for a in range(found):
+        i = a if dense else close[a]
+        if carrying[i] >= capacity:
+            continue
+        dx, dy = xy[i, 0] - px, xy[i, 1] - py
+        d2 = dx * dx + dy * dy
+        if d2 < best_d2:  # increasing index: the first of equals wins
+            best, best_d2 = i, d2
+    return best, best_d2
+
+
+@jit
 def update_items(b, xy, step, key, world, prm, limit, newly, close, events, count):
     """Trial ``b``'s items at the end of step ``step``, robots at ``xy`` ``(N, 2)``,
     ``limit`` the squared collection radius [m^2], ``key`` the trial's world stream key:
@@ -195,14 +212,17 @@ def update_items(b, xy, step, key, world, prm, limit, newly, close, events, coun
         # every robot (small swarms), or the few a cell list finds around the item
         found = n if dense else near(close, xy, disks[b, d, 0], disks[b, d, 1], -1, grid,
                                      limit, False)
-        for a in range(found):
-            i = a if dense else close[a]
-            if carry and carrying[b, i] >= prm.capacity:
-                continue
-            dx, dy = xy[i, 0] - disks[b, d, 0], xy[i, 1] - disks[b, d, 1]
-            d2 = dx * dx + dy * dy
-            if d2 < best_d2:  # increasing index: the first of equals wins
-                best, best_d2 = i, d2
+        px, py = disks[b, d, 0], disks[b, d, 1]
+        if carry:  # apart: the capacity test in the touch items' loop doubled its time
+            best, best_d2 = _nearest_with_room(xy, px, py, close, found, dense,
+                                               carrying[b], prm.capacity)
+        else:
+            for a in range(found):
+                i = a if dense else close[a]
+                dx, dy = xy[i, 0] - px, xy[i, 1] - py
+                d2 = dx * dx + dy * dy
+                if d2 < best_d2:  # increasing index: the first of equals wins
+                    best, best_d2 = i, d2
         if best < 0 or best_d2 >= limit:
             continue
         newly[b, d] = best
