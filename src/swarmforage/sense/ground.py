@@ -23,7 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..accel import jit
+from ..accel import jit, jit_inline
 from ..draws import normal
 from ..rng import GROUND_NOISE_STREAM
 from ..schema import option
@@ -125,11 +125,17 @@ def read_robot(b, i, poses, prm, out, rgb, step, wkeys):
         out[b, i, s] = grey
 
 
-@jit
+@jit_inline
 def read_trial(b, poses, prm, out, rgb, step, wkeys):
-    """:func:`read_robot` for every robot of trial ``b`` (nothing without sensors)."""
-    if out.shape[2] == 0:
-        return
+    """:func:`read_robot` for every robot of trial ``b`` (nothing without sensors).
+    Inlined, so a scene without ground sensors makes no call: the call alone, passing
+    every array, cost the paper's scene about 0.2 us a trial-step."""
+    if out.shape[2] > 0:
+        _read_robots(b, poses, prm, out, rgb, step, wkeys)
+
+
+@jit
+def _read_robots(b, poses, prm, out, rgb, step, wkeys):
     for i in range(poses.shape[1]):
         read_robot(b, i, poses, prm, out, rgb, step, wkeys)
 

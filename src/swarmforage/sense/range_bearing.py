@@ -42,7 +42,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..accel import jit
+from ..accel import jit, jit_inline
 from ..draws import _M1, _mix, normal, uniform
 from ..geometry import nearest_on_segment, static_fields, static_scene, with_static_scene
 from ..neighbours import DENSE_LIMIT, maybe_grid, near
@@ -261,12 +261,20 @@ def read_robot(b, i, step, poses, payload, prm, count, rng, bearing, pay, sender
     count[b, i] = n
 
 
-@jit
+@jit_inline
 def read_trial(b, step, poses, payload, prm, count, rng, bearing, pay, sender, near_,
                dense):
-    """:func:`read_robot` for every robot of trial ``b`` (nothing without the board)."""
-    if rng.shape[2] == 0:
-        return
+    """:func:`read_robot` for every robot of trial ``b`` (nothing without the board).
+    Inlined, so a scene without the board makes no call: the call alone, passing every
+    array, cost the paper's scene about 0.2 us a trial-step."""
+    if rng.shape[2] > 0:
+        _read_robots(b, step, poses, payload, prm, count, rng, bearing, pay, sender,
+                     near_, dense)
+
+
+@jit
+def _read_robots(b, step, poses, payload, prm, count, rng, bearing, pay, sender, near_,
+                 dense):
     xy, grid = trial_grid(b, poses, prm, dense)
     for i in range(poses.shape[1]):
         read_robot(b, i, step, poses, payload, prm, count, rng, bearing, pay, sender,
