@@ -103,9 +103,11 @@ def run_serial(first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
 def run_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
                  memory, keys, state, command, act_prm, items, wkeys, events, evcount, newly,
                record, counts, gnd, rab):
-    """:func:`run_trial` for every trial, trials spread over numba's threads."""
+    """:func:`run_trial` for every trial, trials spread over numba's threads. (The
+    parallel loop's index is unsigned in numba's outlined loop body: ``np.int64`` makes
+    it the one :func:`run_trial` that :func:`run_serial` compiles, not a second.)"""
     for b in numba.prange(world.poses.shape[0]):
-        run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam,
+        run_trial(np.int64(b), first, steps, dt, world, obs, blob_floats, prox, noise, cam,
                   ctl, memory, keys, state, command, act_prm, items, wkeys, events, evcount,
                   newly, record, counts, gnd, rab)
 
