@@ -27,11 +27,12 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
+from rich.console import Console
 
 from . import __version__
 from .errors import ConfigError, ControllerError
 from .limits import check_memory
-from .progress import ProgressBar
+from .progress import COMPILING, ProgressBar, on_compile
 from .recording import RecordRequest, RecordSpec
 from .results import BatchResult
 from .rng import trial_seeds
@@ -473,7 +474,7 @@ def _execute(todo: list[Batch], folder: ResultsDir, workers: int,
                 save(group, simulate_group(group, tick))
         return
     ctx = _pool_context()
-    _warm_up(groups)
+    _warm_up(groups, bar.bar.console if bar.bar.enabled else None)
     reports = ctx.Queue()
     pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_init_worker,
                                initargs=(reports, os.getpid()))
@@ -491,18 +492,28 @@ def _execute(todo: list[Batch], folder: ResultsDir, workers: int,
         pool.shutdown(wait=False, cancel_futures=True)
 
 
-def _warm_up(groups: Sequence[tuple[Batch, ...]]) -> None:
+def _warm_up(groups: Sequence[tuple[Batch, ...]], console: Console | None) -> None:
     """One step of each scenario here, before the pool forks: the compiled kernels
-    (``accel``) load (or compile) once and every forked worker inherits them."""
+    (``accel``) load (or compile) once and every forked worker inherits them. If they
+    compile, a line on ``console`` says so (the progress bar, whose thread must not run
+    while the pool forks, has not started yet)."""
     if sys.platform != "linux":
         return
     from .engine import Simulation
-    for name in dict.fromkeys(g[0].scenario.name for g in groups):
-        first = next(g[0] for g in groups if g[0].scenario.name == name)
-        try:
-            Simulation(first.scenario, first.round_number, first.seeds[:1]).step()
-        except ControllerError:
-            pass  # the worker reports it, naming the trial
+    told: list[bool] = []
+
+    def notice() -> None:
+        if console is not None and not told:
+            told.append(True)
+            console.print(COMPILING)
+
+    with on_compile(notice):
+        for name in dict.fromkeys(g[0].scenario.name for g in groups):
+            first = next(g[0] for g in groups if g[0].scenario.name == name)
+            try:
+                Simulation(first.scenario, first.round_number, first.seeds[:1]).step()
+            except ControllerError:
+                pass  # the worker reports it, naming the trial
 
 
 def _pool_context() -> multiprocessing.context.BaseContext:
