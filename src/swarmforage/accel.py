@@ -77,3 +77,7 @@ jit = numba.njit(cache=True, error_model="numpy")
 jit_inline = numba.njit(cache=True, error_model="numpy", inline="always")
 #: The same, for the few kernels with a parallel loop (``numba.prange``).
 jit_parallel = numba.njit(cache=True, error_model="numpy", parallel=True)
+#: The same, releasing the GIL while it runs: the loop that Python threads run side by
+#: side on shares of a batch's trials (``step.run_serial``; numba compiles a ``prange``
+#: loop's whole call tree a second and third time, a thread pool needs no extra compile).
+jit_nogil = numba.njit(cache=True, error_model="numpy", nogil=True)

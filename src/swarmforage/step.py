@@ -9,7 +9,8 @@ Two loops compose the same stage functions in that order:
 
 - :func:`run_trial` (and the loops over a batch below it) takes many steps in one
   compiled call when the controller is compiled and every stage is (kinematic contacts,
-  the fast camera): trials on numba's threads, or for a few large trials their robots;
+  the fast camera): a batch's trials in shares, one Python thread each (the loop runs
+  without the GIL), or for a few large trials their robots on numba's threads;
 - :class:`Stepper` takes one step from Python, for a vectorised controller (numpy, Lua),
   an action given from outside (``Simulation.step(action)``), rigid contacts, the
   reference camera or a stage timer: each stage over the whole batch.
@@ -21,12 +22,13 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 
 import numba
 import numpy as np
 
 from . import sense
-from .accel import jit, jit_inline, jit_parallel, parallel_enabled
+from .accel import jit, jit_inline, jit_nogil, jit_parallel, parallel_enabled
 from .act import LED_FIRST, PAYLOAD_FIRST, act_batch, act_params, act_trial, command_width
 from .controllers.compiled import CompiledController, clear_payload, decide, specialised
 from .neighbours import DENSE_LIMIT
@@ -88,26 +90,14 @@ def run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam, ct
                                         step + 1, wkeys)
 
 
-@jit
-def run_serial(first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
+@jit_nogil
+def run_serial(lo, hi, first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
                memory, keys, state, command, act_prm, items, wkeys, events, evcount, newly,
                record, counts, gnd, rab):
-    """:func:`run_trial` for every trial, one after the other."""
-    for b in range(world.poses.shape[0]):
+    """:func:`run_trial` for trials ``lo .. hi - 1``, one after the other (without the
+    GIL: :func:`run_shares` runs shares of a batch on threads)."""
+    for b in range(lo, hi):
         run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam,
-                  ctl, memory, keys, state, command, act_prm, items, wkeys, events, evcount,
-                  newly, record, counts, gnd, rab)
-
-
-@jit_parallel
-def run_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
-                 memory, keys, state, command, act_prm, items, wkeys, events, evcount, newly,
-               record, counts, gnd, rab):
-    """:func:`run_trial` for every trial, trials spread over numba's threads. (The
-    parallel loop's index is unsigned in numba's outlined loop body: ``np.int64`` makes
-    it the one :func:`run_trial` that :func:`run_serial` compiles, not a second.)"""
-    for b in numba.prange(world.poses.shape[0]):
-        run_trial(np.int64(b), first, steps, dt, world, obs, blob_floats, prox, noise, cam,
                   ctl, memory, keys, state, command, act_prm, items, wkeys, events, evcount,
                   newly, record, counts, gnd, rab)
 
@@ -189,7 +179,21 @@ def compiled_controller(cls: type) -> bool:
 
 #: The kernels that take a controller's ``params`` (copied per controller from outside the
 #: package: ``controllers.compiled.specialised``).
-CONTROLLER_KERNELS = (decide_trial, run_trial, run_serial, run_parallel, run_robots_parallel)
+CONTROLLER_KERNELS = (decide_trial, run_trial, run_serial, run_robots_parallel)
+
+
+def run_shares(loop: Callable, shares: int, first, steps, dt, world, *args) -> None:
+    """``loop`` (:func:`run_serial`) over a batch's trials in ``shares`` equal shares, one
+    thread each, side by side (each trial writes its own rows only)."""
+    batch = world.poses.shape[0]
+    bounds = [batch * k // shares for k in range(shares + 1)]
+    if shares == 1:
+        loop(0, batch, first, steps, dt, world, *args)
+        return
+    with ThreadPoolExecutor(shares) as pool:
+        for done in [pool.submit(loop, lo, hi, first, steps, dt, world, *args)
+                     for lo, hi in zip(bounds, bounds[1:])]:
+            done.result()
 
 
 def _pick_loop(batch: int, robots: int, controller: type = CompiledController) -> Callable:
@@ -200,10 +204,10 @@ def _pick_loop(batch: int, robots: int, controller: type = CompiledController) -
     loops = specialised(controller, CONTROLLER_KERNELS)
     threads = numba.get_num_threads() if parallel_enabled() else 1
     if threads > 1 and batch >= threads:
-        return loops["run_parallel"]
+        return functools.partial(run_shares, loops["run_serial"], threads)
     if threads > 1 and batch * robots >= camera.PARALLEL_VIEWS:
         return functools.partial(loops["run_robots_parallel"], chunks=8 * threads)
-    return loops["run_serial"]
+    return functools.partial(run_shares, loops["run_serial"], 1)
 
 
 class Stepper:
