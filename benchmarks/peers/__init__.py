@@ -1,0 +1,1 @@
+"""FORAGE-5 on VMAS and IR-SIM beside swarmforage: ``python -m benchmarks.peers``."""
