@@ -1,7 +1,7 @@
-"""Side by side: ``python -m benchmarks.peers [--quick] [--big] [--vmas-python P]
-[--irsim-python P] [--json PATH]``.
+"""FORAGE-5 on VMAS and IR-SIM beside swarmforage's paper scene, ratios printed.
 
-Runs FORAGE-5 (``workload.py``) on VMAS and IR-SIM, each in its own interpreter, and
+``python -m benchmarks.peers [--quick] [--big] [--vmas-python P] [--irsim-python P]
+[--json PATH]`` runs FORAGE-5 (``workload.py``) on VMAS and IR-SIM, each in its own interpreter, and
 swarmforage's paper scene in this one, one after another (never at once: the project's
 machine has 2 cores), at the cases: 1 trial x 5 robots x 60 s, 40 trials x 5 robots x
 60 s (VMAS as one env of batch_dim 40, IR-SIM one trial after another), and 1 trial of 50
