@@ -1,12 +1,13 @@
 """FORAGE-5 on VMAS and IR-SIM beside swarmforage's paper scene, ratios printed.
 
 ``python -m benchmarks.peers [--quick] [--big] [--vmas-python P] [--irsim-python P]
-[--json PATH]`` runs FORAGE-5 (``workload.py``) on VMAS and IR-SIM, each in its own interpreter, and
-swarmforage's paper scene in this one, one after another (never at once: the project's
-machine has 2 cores), at the cases: 1 trial x 5 robots x 60 s, 40 trials x 5 robots x
-60 s (VMAS as one env of batch_dim 40, IR-SIM one trial after another), and 1 trial of 50
-and 500 robots x 10 s with the arena and the items grown at constant density. VMAS at 500
-robots takes about 5 minutes, so it runs only with ``--big``.
+[--json PATH]`` runs FORAGE-5 (``workload.py``) on VMAS and IR-SIM, each in its own
+interpreter, and swarmforage's paper scene in this one, one after another (never at
+once: the project's machine has 2 cores), at the cases: 1 trial x 5 robots x 60 s,
+40 trials x 5 robots x 60 s (VMAS as one env of batch_dim 40, IR-SIM one trial after
+another), and 1 trial of 50 and 500 robots x 10 s with the arena and the items grown at
+constant density. VMAS at 500 robots takes about 5 minutes, so it runs only with
+``--big``.
 
 A robot-step is one robot advanced one 50 ms physics step: VMAS's substeps (4 per
 ``env.step`` of 0.2 s), IR-SIM's steps, swarmforage's steps. The work per robot-step is
@@ -171,7 +172,8 @@ def print_table(rows: list[Row]) -> None:
     print("-" * len(head))
     for r in rows:
         if r.wall_s is None:
-            print(f"{r.case:<26}{r.simulator:<13}{'-':>9}{'-':>9}{'-':>15}{'-':>11}{'-':>7}  {r.note}")
+            dashes = f"{'-':>9}{'-':>9}{'-':>15}{'-':>11}{'-':>7}"
+            print(f"{r.case:<26}{r.simulator:<13}{dashes}  {r.note}")
             continue
         ratio = (f"{ours[r.case].rate / r.rate:,.0f}" if r.simulator != "swarmforage"
                  and r.case in ours else "-")

@@ -85,7 +85,8 @@ def start_poses(robots: int) -> np.ndarray:
     while len(placed) < robots:
         p = rng.uniform(-half, half, size=2)
         cx, cy = (math.floor(c / START_SPACING) for c in p)
-        near = (q for dx in (-1, 0, 1) for dy in (-1, 0, 1) for q in cells.get((cx + dx, cy + dy), ()))
+        near = (q for dx in (-1, 0, 1) for dy in (-1, 0, 1)
+                for q in cells.get((cx + dx, cy + dy), ()))
         if all(((p - q) ** 2).sum() >= START_SPACING ** 2 for q in near):
             placed.append(p)
             cells.setdefault((cx, cy), []).append(p)
@@ -95,8 +96,9 @@ def start_poses(robots: int) -> np.ndarray:
 
 def wheel_limited(v: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(V, w) after the wheel speed limit: a sharp turn at cruise speed becomes a spin."""
-    left = np.clip((2 * v - w * WHEEL_DISTANCE) / (2 * WHEEL_RADIUS), -MAX_WHEEL_SPEED, MAX_WHEEL_SPEED)
-    right = np.clip((2 * v + w * WHEEL_DISTANCE) / (2 * WHEEL_RADIUS), -MAX_WHEEL_SPEED, MAX_WHEEL_SPEED)
+    limit = MAX_WHEEL_SPEED
+    left = np.clip((2 * v - w * WHEEL_DISTANCE) / (2 * WHEEL_RADIUS), -limit, limit)
+    right = np.clip((2 * v + w * WHEEL_DISTANCE) / (2 * WHEEL_RADIUS), -limit, limit)
     return WHEEL_RADIUS * (left + right) / 2, WHEEL_RADIUS * (right - left) / WHEEL_DISTANCE
 
 
