@@ -130,7 +130,11 @@ def run_peer(peer: Peer, python: str, case: Case, repeats: int) -> Row:
     cmd = [python, str(HERE / peer.script), "--robots", str(case.robots),
            peer.trials_option, str(case.trials), "--seconds", str(case.seconds),
            "--repeats", str(repeats), *peer.extra]
-    done = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    try:
+        done = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    except OSError as error:  # a wrong --vmas-python / --irsim-python
+        row.note = f"failed: {error}"
+        return row
     lines = [line for line in done.stdout.splitlines() if line.startswith("{")]
     if done.returncode or not lines:
         tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
