@@ -21,7 +21,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent.parent
 #: case -> (scene, batch, simulated seconds): the suite's paper-scene and one-trial cases.
 CASES = {"b1": ("paper", 1, 120.0), "b40": ("paper", 40, 10.0),
-         "b1000": ("paper", 1000, 1.0), "r100": ("scaled-100", 1, 10.0)}
+         "b1000": ("paper", 1000, 1.0), "r100": ("scaled-100", 1, 10.0),
+         "r1000": ("scaled-1000", 1, 2.0)}
 
 TIMED = """
 import sys, time

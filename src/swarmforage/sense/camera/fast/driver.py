@@ -28,7 +28,8 @@ from .culling import GRID_MIN, candidates, grids_of, with_robots
 from .occlusion import RUN_I, visible_runs
 from ....accel import jit_parallel
 from .scalar import borrow, jit
-from .segments import SEG_F, SEG_I, disk_segments, normals_of, robot_segments, rows_of
+from .segments import (SEG_F, SEG_I, disk_segments, normals_of, robot_segments, rows_of,
+                       stale_normals)
 from .statics import CLIP_ROOM, region_segments, static_segments
 from .segments import robot_normals as _robot_normals
 
@@ -258,9 +259,15 @@ def observe_view(v, p, d, c, k, l, cam, normals, rows, grids, bufs, out):
     prm, parts, angles = cam.params[0], cam.parts, cam.angles
     while not one_view(v, p, d, c, k, l, prm, parts, _look(cam), normals, rows, angles,
                        grids, bufs, out):
-        bufs = buffers(2 * bufs[0].shape[0], 2 * bufs[2].shape[0], d.shape[1], p.shape[1],
-                       int(prm.res), n_statics(_look(cam)))
+        bufs = grown(bufs, cam, d.shape[1], p.shape[1])
     return bufs
+
+
+@jit
+def grown(bufs, cam, n_disks, robots):
+    """A view's buffers (:func:`buffers`) with room for twice their segments and runs."""
+    return buffers(2 * bufs[0].shape[0], 2 * bufs[2].shape[0], n_disks, robots,
+                   int(cam.params[0].res), n_statics(_look(cam)))
 
 
 @jit
@@ -296,9 +303,12 @@ def observe_trial(b, poses, disks, items, carried, leds, cam, blobs, bufs, rows,
     p, d, c, k, l, out = trial_slices(b, poses, disks, items, carried, leds, blobs)
     if not steady:
         grids = grids_of(p, d, cam.params[0])
-    normals = normals_of(p, cam.parts)
-    for v in range(poses.shape[1]):
-        bufs = observe_view(v, p, d, c, k, l, cam, normals, rows, grids, bufs, out)
+    normals = stale_normals(p, cam.parts)
+    prm, parts, angles, look = cam.params[0], cam.parts, cam.angles, _look(cam)
+    for v in range(poses.shape[1]):  # one_view directly: no reference counting per view
+        while not one_view(v, p, d, c, k, l, prm, parts, look, normals, rows, angles,
+                           grids, bufs, out):
+            bufs = grown(bufs, cam, d.shape[1], p.shape[1])
     return bufs, grids
 
 

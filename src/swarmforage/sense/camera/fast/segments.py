@@ -216,6 +216,8 @@ def robot_segments(sf, si, m, prm, rows, parts, codes, carried, leds, b, k, pose
     fixed LED codes never reads ``leds``). Parts facing away or covering no pixel centre
     (``_part_misses``) are dropped here, before the call that projects the others: a
     call with this many array arguments costs more than the tests."""
+    if math.isnan(normals[b, k, 0, 0]):  # left for the first view to see it: stale_normals
+        robot_normals(normals, poses, parts, b, k)
     body_radius = prm.robot_r
     ox, oy, oz = frame[0], frame[1], frame[2]
     rx_, ry_ = poses[b, k, 0], poses[b, k, 1]
@@ -346,6 +348,17 @@ def normals_of(poses, parts):
     for b in range(batch):
         for k in range(robots):
             robot_normals(normals, poses, parts, b, k)
+    return normals
+
+
+@jit
+def stale_normals(poses, parts):
+    """:func:`normals_of`'s array with every robot's rows left to be computed by the
+    first view that sees the robot (``robot_segments``): most robots of a small trial are
+    in no other robot's field of view, and their parts' cos and sin are a tenth of a
+    step. NaN marks a robot not computed yet (a part azimuth's cosine is never NaN)."""
+    normals = np.empty((poses.shape[0], poses.shape[1], parts.shape[0], 2))
+    normals[:, :, 0, 0] = np.nan
     return normals
 
 
