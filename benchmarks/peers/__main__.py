@@ -39,14 +39,14 @@ HERE = Path(__file__).resolve().parent
 #: How to install each peer outside the repository (the versions measured in
 #: docs/performance.md; torch 2.13.0 is the CPU wheel).
 SETUP = {
-    "VMAS": ["python3.11 -m venv /work/venvs/vmas",
-             "/work/venvs/vmas/bin/pip install torch==2.13.0 numpy",
-             "/work/venvs/vmas/bin/pip install vmas==1.5.2 --no-deps",
-             '/work/venvs/vmas/bin/pip install gym gym-notices==0.0.8 six "pyglet<=1.5.27"',
-             "export SWARMFORAGE_VMAS_PYTHON=/work/venvs/vmas/bin/python"],
-    "IR-SIM": ["python3.11 -m venv /work/venvs/irsim",
-               '/work/venvs/irsim/bin/pip install "ir-sim==2.12.*"',
-               "export SWARMFORAGE_IRSIM_PYTHON=/work/venvs/irsim/bin/python"],
+    "VMAS": ["python3.11 -m venv $HOME/venvs/vmas",
+             "$HOME/venvs/vmas/bin/pip install torch==2.13.0 numpy",
+             "$HOME/venvs/vmas/bin/pip install vmas==1.5.2 --no-deps",
+             '$HOME/venvs/vmas/bin/pip install gym gym-notices==0.0.8 six "pyglet<=1.5.27"',
+             "export SWARMFORAGE_VMAS_PYTHON=$HOME/venvs/vmas/bin/python"],
+    "IR-SIM": ["python3.11 -m venv $HOME/venvs/irsim",
+               '$HOME/venvs/irsim/bin/pip install "ir-sim==2.12.*"',
+               "export SWARMFORAGE_IRSIM_PYTHON=$HOME/venvs/irsim/bin/python"],
 }
 
 
