@@ -214,3 +214,18 @@ def test_carry_respawn_and_nests_agree_with_the_python_step():
     for name in ("item_xy", "item_colour", "poses"):
         np.testing.assert_array_equal(getattr(ref.recording, name),
                                       getattr(got.recording, name))
+
+
+
+def test_reset_senses_by_the_loops_kernels_as_the_python_step_senses():
+    """A batch the compiled loop runs is sensed at reset by the loop's own sensing
+    (``step.sense_trials``); sensing it again on the step-by-step path gives the same bits,
+    with proximity noise too."""
+    base = load_scenario("paper-5robots")
+    for scenario in (base, base.replace(proximity=ProximitySpec(noise_std=0.003))):
+        sim = Simulation(scenario, 2, [3, 4])
+        assert sim._compiled_run()
+        first = sim.observation.record
+        again = sim.sense().record
+        for field in first._fields:
+            assert np.array_equal(getattr(first, field), getattr(again, field)), field

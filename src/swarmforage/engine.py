@@ -135,7 +135,10 @@ class Simulation:
         world = self.world
         self._readings = sense.allocate(
             batch, n, sense.sizes(sc, self._stepper.proximity.angles.size), world)
-        return self.sense()
+        # a batch the compiled loop runs is sensed by the loop's kernels (one call tree
+        # to compile on a first run)
+        self._stepper.sense(self.timer, self._compiled_run() and self.timer is None)
+        return self.observation
 
     def _seeds(self, seed) -> np.ndarray:
         """The trials' seeds from ``reset``'s ``seed`` (see there)."""

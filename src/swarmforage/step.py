@@ -154,6 +154,21 @@ def run_robots_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, 
 
 
 @jit
+def sense_trials(world, obs, blob_floats, prox, noise, cam, gnd, rab, step, wkeys):
+    """Every trial's readings of the state sensed at ``step`` by the loop's own
+    :func:`sense.sense_trial`: the reset state of a batch the loop will run, so that a
+    first run compiles the loop's sensing only, not also the step-by-step path's."""
+    robots, n_disks = world.poses.shape[1], world.disks_xy.shape[1]
+    near = np.empty(max(robots, 1), np.int64)
+    bufs, rows = camera.new_scratch(cam, n_disks, robots)
+    steady = camera.steady_grids(world.poses, world.disks_xy)
+    for b in range(world.poses.shape[0]):
+        grids = camera.first_grids(b, world.poses, world.disks_xy, cam)
+        bufs, grids = sense.sense_trial(b, world, obs, blob_floats, prox, noise, cam, near,
+                                        bufs, rows, grids, steady, gnd, rab, step, wkeys)
+
+
+@jit
 def record_batch(step, record, world, obs, blob_floats, state):
     """The record stage of every trial (the step-by-step path)."""
     for b in range(world.poses.shape[0]):
@@ -267,9 +282,16 @@ class Stepper:
         return DeviceSlots.of(self.sim.scenario, obs.rab_sender.shape[2], obs.ground.shape[2])
 
     # one step from Python ------------------------------------------------------------
-    def sense(self, timer=None) -> None:
-        """The current state's observation into the record."""
+    def sense(self, timer=None, compiled: bool = False) -> None:
+        """The current state's observation into the record; ``compiled``: by the compiled
+        loop's sensing (:func:`sense_trials`; the same bits, no stage timer)."""
         sim = self.sim
+        if compiled:
+            sense_trials(sim.world, sim.readings.observation, sim.readings.blob_floats,
+                         self.proximity, self.noise(sim.state.step),
+                         sense.camera_inputs(sim.camera, sim.scenario), self.ground,
+                         self.rab, sim.state.step, sim.rng.keys)
+            return
         sense.sense_batch(sim.readings, sim.world, sim.scenario, self.proximity,
                           self.noise(sim.state.step), sim.camera, self.ground, self.rab,
                           sim.state.step, sim.rng.keys, timer)
