@@ -37,8 +37,8 @@ from .sense import ground, proximity, range_bearing
 from .sense.camera.fast import driver as camera
 from .task.items import MAX_EVENTS, event_bound, item_params
 
-#: Steps per compiled call: progress is reported between calls; each call is one parallel
-#: region (10 s of simulated time at dt = 50 ms).
+#: Steps per compiled call: progress is reported between calls (10 s of simulated time at
+#: dt = 50 ms).
 CHUNK_STEPS = 200
 #: Most sensor-noise draws made ahead of one call (8 MB of floats).
 NOISE_FLOATS = 1 << 20
@@ -66,7 +66,7 @@ def conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm,
     counts[1, b, k] = world.tally[b, 1]
 
 
-@jit
+@jit_inline
 def run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
               memory, keys, state, command, act_prm, items, wkeys, events, evcount, newly,
               record, counts, gnd, rab):

@@ -19,7 +19,7 @@ import numpy as np
 from .. import epuck
 from ..geometry import (square_scene, static_fields, static_of, static_scene,
                         with_static_scene)
-from ..accel import jit, jit_parallel, parallel_enabled
+from ..accel import jit, jit_inline, jit_parallel, parallel_enabled
 from ..controllers.compiled import LED_FIRST, PAYLOAD_FIRST, command_width
 from ..task.items import update_items
 from .contacts import (OVERLAP_TOLERANCE, PUSH_ITERATIONS, KinematicContacts, make_contacts,
@@ -125,7 +125,7 @@ def _actuators(b, world, command, prm):
             payload[b, i, c] = command[b, i, PAYLOAD_FIRST + c]
 
 
-@jit
+@jit_inline
 def act_trial(b, world, command, step, prm, items, keys, newly, events, count):
     """The kinematic act stage of trial ``b`` of ``world`` (a :class:`~swarmforage.world.
     World`), in place: per sub-step the motors, every robot's arc, contacts; then the

@@ -229,7 +229,7 @@ def specialised(cls: type, kernels: Sequence[Any]) -> dict[str, Any]:
             g.__qualname__, g.__module__, g.__doc__ = (f"{f.__qualname__}__{tag}",
                                                        f.__module__, f.__doc__)
             options = {k: v for k, v in kernel.targetoptions.items()
-                       if k in ("error_model", "parallel", "fastmath", "nogil")}
+                       if k in ("error_model", "parallel", "fastmath", "nogil", "inline")}
             copies[f.__name__] = (namespace, numba.njit(cache=True, **options)(g))
         for namespace, _ in copies.values():
             namespace.update({name: copy for name, (_, copy) in copies.items()})

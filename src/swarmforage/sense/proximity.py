@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from ..accel import jit
+from ..accel import jit, jit_inline
 from ..geometry import (CIRCLE, POLYGON, SQUARE, cell_range, nearest_on_segment, shape_count,
                         square_scene, static_fields, static_of, static_scene,
                         with_static_scene)
@@ -334,7 +334,7 @@ def read_robot(b, i, poses, prm, noise, out, near, xy, grid, trig):
             out[b, i, s] = prm.no_detection
 
 
-@jit
+@jit_inline
 def read_trial(b, poses, prm, noise, out, near):
     """:func:`read_robot` for every robot of trial ``b``."""
     xy, grid = trial_grid(b, poses, prm)

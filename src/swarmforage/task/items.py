@@ -20,7 +20,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..accel import jit
+from ..accel import jit, jit_inline
 from ..controllers.compiled import uniform
 from ..geometry import is_free, static_fields, static_of, static_scene, with_static_scene
 from ..neighbours import maybe_grid, near
@@ -180,7 +180,7 @@ def _nearest_with_room(xy, px, py, close, found, dense, carrying, capacity):
     return best, best_d2
 
 
-@jit
+@jit_inline
 def update_items(b, xy, step, key, world, prm, limit, newly, close, events, count):
     """Trial ``b``'s items at the end of step ``step``, robots at ``xy`` ``(N, 2)``,
     ``limit`` the squared collection radius [m^2], ``key`` the trial's world stream key:

@@ -26,7 +26,7 @@ import numpy as np
 from .blobs import view_blobs
 from .culling import GRID_MIN, candidates, grids_of, with_robots
 from .occlusion import RUN_I, visible_runs
-from ....accel import jit_parallel
+from ....accel import jit_inline, jit_parallel
 from .scalar import borrow, jit
 from .segments import (SEG_F, SEG_I, disk_segments, normals_of, robot_segments, rows_of,
                        stale_normals)
@@ -294,7 +294,7 @@ def first_grids(b, poses, disks, cam):
     return grids_of(poses[b:b + 1], disks[b:b + 1], cam.params[0])
 
 
-@jit
+@jit_inline
 def observe_trial(b, poses, disks, items, carried, leds, cam, blobs, bufs, rows, grids,
                   steady):
     """Every view of trial ``b`` into ``blobs`` (the camera kernel on the trial alone);
