@@ -37,8 +37,8 @@ from .sense import ground, proximity, range_bearing
 from .sense.camera.fast import driver as camera
 from .task.items import MAX_EVENTS, event_bound, item_params
 
-#: Steps per compiled call: progress is reported between calls; each call is one parallel
-#: region (10 s of simulated time at dt = 50 ms).
+#: Steps per compiled call: progress is reported between calls (10 s of simulated time at
+#: dt = 50 ms).
 CHUNK_STEPS = 200
 #: Most sensor-noise draws made ahead of one call (8 MB of floats).
 NOISE_FLOATS = 1 << 20
@@ -66,7 +66,7 @@ def conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm,
     counts[1, b, k] = world.tally[b, 1]
 
 
-@jit
+@jit_inline
 def run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
               memory, keys, state, command, act_prm, items, wkeys, events, evcount, newly,
               record, counts, gnd, rab):
@@ -151,6 +151,21 @@ def run_robots_parallel(first, steps, dt, world, obs, blob_floats, prox, noise, 
                         clear_payload(command, b, i)
                         state[b, i] = decide(ctl, obs, b, i, step + 1, (step + 1) * dt,
                                              memory, keys[b], command)
+
+
+@jit
+def sense_trials(world, obs, blob_floats, prox, noise, cam, gnd, rab, step, wkeys):
+    """Every trial's readings of the state sensed at ``step`` by the loop's own
+    :func:`sense.sense_trial`: the reset state of a batch the loop will run, so that a
+    first run compiles the loop's sensing only, not also the step-by-step path's."""
+    robots, n_disks = world.poses.shape[1], world.disks_xy.shape[1]
+    near = np.empty(max(robots, 1), np.int64)
+    bufs, rows = camera.new_scratch(cam, n_disks, robots)
+    steady = camera.steady_grids(world.poses, world.disks_xy)
+    for b in range(world.poses.shape[0]):
+        grids = camera.first_grids(b, world.poses, world.disks_xy, cam)
+        bufs, grids = sense.sense_trial(b, world, obs, blob_floats, prox, noise, cam, near,
+                                        bufs, rows, grids, steady, gnd, rab, step, wkeys)
 
 
 @jit
@@ -267,9 +282,16 @@ class Stepper:
         return DeviceSlots.of(self.sim.scenario, obs.rab_sender.shape[2], obs.ground.shape[2])
 
     # one step from Python ------------------------------------------------------------
-    def sense(self, timer=None) -> None:
-        """The current state's observation into the record."""
+    def sense(self, timer=None, compiled: bool = False) -> None:
+        """The current state's observation into the record; ``compiled``: by the compiled
+        loop's sensing (:func:`sense_trials`; the same bits, no stage timer)."""
         sim = self.sim
+        if compiled:
+            sense_trials(sim.world, sim.readings.observation, sim.readings.blob_floats,
+                         self.proximity, self.noise(sim.state.step),
+                         sense.camera_inputs(sim.camera, sim.scenario), self.ground,
+                         self.rab, sim.state.step, sim.rng.keys)
+            return
         sense.sense_batch(sim.readings, sim.world, sim.scenario, self.proximity,
                           self.noise(sim.state.step), sim.camera, self.ground, self.rab,
                           sim.state.step, sim.rng.keys, timer)
