@@ -69,8 +69,9 @@ def profile(quick: bool) -> list[dict]:
                (scenes.scaled(1000), 1)]
     for scenario, batch in targets:
         sim = Simulation(scenario, 1, list(range(batch)))
+        sim.timer = StageTimer()  # the per-step path's kernels, warmed up below
         for _ in range(3):
-            sim.step()  # warm-up
+            sim.step()
         sim.timer = StageTimer()
         steps = 10 if quick else (200 if batch * scenario.robots.count <= 200 else 40)
         start = time.perf_counter()

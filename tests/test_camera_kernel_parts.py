@@ -103,3 +103,29 @@ def test_kernels_run_as_python(tmp_path):
     assert obs.count.sum() > 5 and (obs.source < 0).any()
     for field in BLOB_FIELDS:
         assert np.array_equal(python[field], getattr(obs, field)), field
+
+
+def test_culling_visits_every_cell_a_kept_point_can_be_in():
+    """The culling visits only the grid cells under its wedge's bounding box: it keeps
+    exactly the points that testing every point keeps, over random views, cell sizes and
+    points beyond the grid's square (robots that left it since it was built land in its
+    border cells)."""
+    from swarmforage.sense.camera.fast import culling
+    rng = np.random.default_rng(5)
+    for trial in range(300):
+        xy = rng.uniform(-12.0, 12.0, (1, 400, 2))
+        half = rng.choice([4.0, 9.0, 12.0])  # points outside |x|, |y| <= half: border cells
+        cells = int(rng.integers(1, 40))
+        start, index = culling._build_grid(xy, half, cells)
+        ox, oy = rng.uniform(-11.0, 11.0, 2)
+        th = rng.uniform(-np.pi, np.pi)
+        fx, fy, rx, ry = np.cos(th), np.sin(th), np.sin(th), -np.cos(th)
+        extent, reach_to, tan_w = rng.uniform(0.0, 0.3), rng.uniform(0.5, 6.0), 0.4142
+        out = np.empty(400, np.int64)
+        n = culling.candidates(out, 0, xy, start, index, cells, half, ox, oy, fx, fy, rx,
+                               ry, extent, reach_to, tan_w)
+        all_out = np.empty(400, np.int64)  # one cell: every point tested
+        m = culling.candidates(all_out, 0, xy, np.array([0, 400]), np.arange(400), 1, 1e9,
+                               ox, oy, fx, fy, rx, ry, extent, reach_to, tan_w)
+        assert n == m and np.array_equal(out[:n], all_out[:m]), trial
+    assert m > 0
