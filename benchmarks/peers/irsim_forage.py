@@ -21,11 +21,11 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import importlib.util
 import io
 import json
 import os
 import statistics
+import sys
 import tempfile
 import time
 
@@ -38,15 +38,8 @@ import numpy as np
 import yaml  # an IR-SIM dependency
 
 
-def _workload():
-    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "workload.py")
-    spec = importlib.util.spec_from_file_location("forage5_workload", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-W = _workload()
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # run by path, elsewhere
+import workload as W  # noqa: E402 (FORAGE-5's definition, beside this script)
 
 
 def world(robots: int) -> dict:

@@ -20,11 +20,11 @@ How FORAGE-5 maps onto VMAS:
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import math
 import os
 import statistics
+import sys
 import time
 
 _start = time.perf_counter()
@@ -38,15 +38,8 @@ from vmas.simulator.sensors import Lidar
 IMPORT_S = time.perf_counter() - _start
 
 
-def _workload():
-    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "workload.py")
-    spec = importlib.util.spec_from_file_location("forage5_workload", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-W = _workload()
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # run by path, elsewhere
+import workload as W  # noqa: E402 (FORAGE-5's definition, beside this script)
 
 
 class Forage(BaseScenario):
