@@ -1,5 +1,6 @@
-"""Where the compiled loop's time goes, by numba function: ``python -m benchmarks.profile_jit
-CASE [--seconds S] [--top N] [--nrt]``.
+"""Where the compiled loop's time goes, by numba function (perf, or gdb for --nrt).
+
+``python -m benchmarks.profile_jit CASE [--seconds S] [--top N] [--nrt]``.
 
 ``perf`` sees numba's machine code as anonymous memory. This runs the case (``b1``: one
 trial of the paper scene, ``b40``: a batch of 40, ``r1000``: one trial of 1,000 robots) in
