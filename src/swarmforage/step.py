@@ -67,6 +67,17 @@ def conclude_trial(b, k, step, world, obs, blob_floats, state, command, act_prm,
 
 
 @jit_inline
+def trial_scratch(b, world, cam):
+    """What sensing trial ``b`` keeps between its steps: the neighbour indices, the
+    camera's buffers and image rows, whether its culling grids stay, and the grids."""
+    robots, n_disks = world.poses.shape[1], world.disks_xy.shape[1]
+    near = np.empty(max(robots, 1), np.int64)
+    bufs, rows = camera.new_scratch(cam, n_disks, robots)
+    steady = camera.steady_grids(world.poses, world.disks_xy)
+    return near, bufs, rows, steady, camera.first_grids(b, world.poses, world.disks_xy, cam)
+
+
+@jit_inline
 def run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam, ctl,
               memory, keys, state, command, act_prm, items, wkeys, events, evcount, newly,
               record, counts, gnd, rab):
@@ -75,11 +86,7 @@ def run_trial(b, first, steps, dt, world, obs, blob_floats, prox, noise, cam, ct
     the state sensed after step ``first + k``; ``keys``: the controllers' stream keys,
     ``wkeys`` the world's (respawns); ``events[b, :evcount[b]]``: the trial's item
     events of the call (``task.items``)."""
-    robots, n_disks = world.poses.shape[1], world.disks_xy.shape[1]
-    near = np.empty(max(robots, 1), np.int64)
-    bufs, rows = camera.new_scratch(cam, n_disks, robots)
-    steady = camera.steady_grids(world.poses, world.disks_xy)
-    grids = camera.first_grids(b, world.poses, world.disks_xy, cam)
+    near, bufs, rows, steady, grids = trial_scratch(b, world, cam)
     for k in range(steps):
         step = first + k
         decide_trial(b, step, dt, ctl, obs, memory, keys, command, state)
@@ -158,14 +165,10 @@ def sense_trials(world, obs, blob_floats, prox, noise, cam, gnd, rab, step, wkey
     """Every trial's readings of the state sensed at ``step`` by the loop's own
     :func:`sense.sense_trial`: the reset state of a batch the loop will run, so that a
     first run compiles the loop's sensing only, not also the step-by-step path's."""
-    robots, n_disks = world.poses.shape[1], world.disks_xy.shape[1]
-    near = np.empty(max(robots, 1), np.int64)
-    bufs, rows = camera.new_scratch(cam, n_disks, robots)
-    steady = camera.steady_grids(world.poses, world.disks_xy)
     for b in range(world.poses.shape[0]):
-        grids = camera.first_grids(b, world.poses, world.disks_xy, cam)
-        bufs, grids = sense.sense_trial(b, world, obs, blob_floats, prox, noise, cam, near,
-                                        bufs, rows, grids, steady, gnd, rab, step, wkeys)
+        near, bufs, rows, steady, grids = trial_scratch(b, world, cam)
+        sense.sense_trial(b, world, obs, blob_floats, prox, noise, cam, near, bufs, rows,
+                          grids, steady, gnd, rab, step, wkeys)
 
 
 @jit
